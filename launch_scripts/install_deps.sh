@@ -3,7 +3,7 @@
 # Usage: launch_scripts/install_deps.sh        (needs root, or sudo)
 set -euo pipefail
 packages=(
-  build-essential cmake pkg-config git
+  build-essential cmake ninja-build pkg-config git
   sumo sumo-tools                      # the simulator, libtracicpp and python traci (references)
   libeigen3-dev libopenblas-dev        # agent networks; OpenBLAS as Eigen's BLAS backend
   libboost-dev libspdlog-dev libfmt-dev

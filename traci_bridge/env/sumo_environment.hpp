@@ -1,0 +1,41 @@
+// SumoEnvironment: the lane-change environment over a running SUMO, through libtraci.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "environment.hpp"
+
+namespace lc {
+
+// How to reach SUMO and how to set up its episodes.
+struct SumoEnvConfig {
+  std::string sumo_host = "127.0.0.1";  // host of the running SUMO's TraCI server
+  int sumo_port = 8813;                 // SUMO's --remote-port
+  std::string sumocfg_path;             // sumo_net/lane_change.sumocfg (loaded again on every reset)
+  std::string work_dir;                 // where per-episode route files go (created if missing)
+  bool sublane = false;                 // true: --lateral-resolution 0.8 on every load
+  double missing_gap_m = 200.0;         // gap of an absent vehicle (or one beyond it), m
+  int connect_retries = 30;             // libtraci connection attempts (1 s apart) before giving up
+};
+
+// The environment of SPEC section 3 over one SUMO process. Not thread-safe; one client at a time.
+class SumoEnvironment final : public Environment {
+ public:
+  // Stores the config; does not connect yet.
+  explicit SumoEnvironment(SumoEnvConfig config);
+  ~SumoEnvironment() override;
+  // Connects to SUMO; throws EnvError("sumo_error", ...) naming host and port if it cannot.
+  void connect();
+  // Closes the TraCI connection (SUMO then ends its run and exits).
+  void close();
+  EnvSpec spec() const override;
+  StepResult reset(const ResetParams& params) override;
+  StepResult step(const Action& action) override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lc
