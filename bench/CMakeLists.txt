@@ -1,0 +1,6 @@
+# Benchmark executables (driven by bench/run.sh).
+foreach(part env agent)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
