@@ -1,0 +1,49 @@
+#include "eval_metrics.hpp"
+
+#include <cmath>
+#include <utility>
+
+namespace lc {
+
+EvalAccumulator::EvalAccumulator(double density_veh_per_km, std::string controller) {
+  base_.density_veh_per_km = density_veh_per_km;
+  base_.controller = std::move(controller);
+}
+
+void EvalAccumulator::begin_episode(const StepResult& reset_result) {
+  prev_accel_mps2_ = reset_result.state[kAEgo];
+  episode_collided_ = false;
+}
+
+void EvalAccumulator::add_step(const StepResult& r) {
+  ++steps_;
+  reward_sum_ += r.reward;
+  const double accel = r.accel_executed_mps2;
+  accel_sum_mps2_ += accel;
+  speed_sum_mps_ += r.ego_speed_mps;
+  jerk_sum_mps3_ += std::abs(accel - prev_accel_mps2_) / kStepLengthS;
+  prev_accel_mps2_ = accel;
+  if (r.lane_change_executed) ++lane_changes_;
+  if (r.collided) episode_collided_ = true;
+  if (r.terminated || r.truncated) {
+    ++episodes_;
+    if (episode_collided_) ++collided_episodes_;
+    episode_collided_ = false;
+  }
+}
+
+EvalRow EvalAccumulator::row() const {
+  EvalRow out = base_;
+  out.episodes = episodes_;
+  out.steps = steps_;
+  out.lane_changes = lane_changes_;
+  const double n = steps_ > 0 ? static_cast<double>(steps_) : 1.0;
+  out.avg_reward = reward_sum_ / n;
+  out.avg_accel_mps2 = accel_sum_mps2_ / n;
+  out.avg_speed_mps = speed_sum_mps_ / n;
+  out.avg_jerk_mps3 = jerk_sum_mps3_ / n;
+  out.collision_rate = episodes_ > 0 ? static_cast<double>(collided_episodes_) / static_cast<double>(episodes_) : 0.0;
+  return out;
+}
+
+}  // namespace lc
