@@ -107,6 +107,14 @@ struct EnvSpec {
   double ttc_threshold_s = 2.7;    // cost is 1 when 0 < TTC < this, s
   double missing_gap_m = 200.0;    // gap reported for an absent vehicle (or one beyond it), m
   double speed_limit_mps = 16.67;  // road speed limit (scale of the speed entries), m/s
+  // Protocol constants, sent in the handshake too (defaults are this build's values; a client
+  // decoding a spec gets the bridge's values).
+  int protocol = kProtocolVersion;                 // bridge protocol version
+  double accel_low_mps2 = kAccelMinMps2;           // lowest accepted acceleration, m/s^2
+  double accel_high_mps2 = kAccelMaxMps2;          // highest accepted acceleration, m/s^2
+  int lane_change_actions = 2;                     // number of discrete lane-change actions
+  double step_length_s = kStepLengthS;             // sim time per env step, s
+  int decision_period_steps = kDecisionPeriodSteps;  // steps between lane-change decisions
 };
 
 // An error the environment reports to its client; `code` is one of PROTOCOL.md's error codes.

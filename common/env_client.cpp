@@ -1,0 +1,141 @@
+#include "env_client.hpp"
+
+#include <boost/asio.hpp>
+#include <csignal>
+#include <cstring>
+
+#include "frame.hpp"
+#include "json_codec.hpp"
+
+namespace lc {
+
+namespace asio = boost::asio;
+using asio::ip::tcp;
+
+struct EnvClient::Impl {
+  asio::io_context io;        // owns the socket's reactor
+  tcp::socket socket{io};     // connection to the bridge
+  std::string address;        // "host:port"
+  std::string out_frame;      // reused buffer of the outgoing frame (header + payload)
+  std::string in_payload;     // reused buffer of the incoming payload
+
+  [[noreturn]] void connection_lost(const std::string& what) {
+    boost::system::error_code ignored;
+    socket.close(ignored);
+    throw EnvError("connection", "bridge at " + address + ": " + what);
+  }
+
+  // Sends out_frame's payload text (already in out_frame after the 4 reserved header bytes).
+  void send_prepared() {
+    const std::size_t payload_bytes = out_frame.size() - kFrameHeaderBytes;
+    if (payload_bytes > kMaxFramePayloadBytes) throw EnvError("bad_request", "request exceeds the 1 MiB frame limit");
+    const auto header = encode_frame_header(static_cast<std::uint32_t>(payload_bytes));
+    std::memcpy(out_frame.data(), header.data(), kFrameHeaderBytes);
+    if (!socket.is_open()) throw EnvError("connection", "not connected to a bridge (call connect first)");
+    boost::system::error_code ec;
+    asio::write(socket, asio::buffer(out_frame), ec);
+    if (ec) connection_lost("sending a request failed: " + ec.message());
+  }
+
+  // Reads one reply frame and parses it; throws on an error reply.
+  nlohmann::json receive() {
+    std::uint8_t header[kFrameHeaderBytes];
+    boost::system::error_code ec;
+    asio::read(socket, asio::buffer(header), ec);
+    if (ec)
+      connection_lost(ec == asio::error::eof ? "the bridge closed the connection"
+                                             : "reading a reply failed: " + ec.message());
+    const std::uint32_t n = decode_frame_header(header);
+    if (const auto err = frame_length_error(n))
+      connection_lost("reply frame has invalid length " + std::to_string(n) + " (" + *err + ")");
+    in_payload.resize(n);
+    asio::read(socket, asio::buffer(in_payload.data(), n), ec);
+    if (ec) connection_lost("reply truncated: " + ec.message());
+    nlohmann::json reply = nlohmann::json::parse(in_payload, nullptr, false);
+    if (reply.is_discarded() || !reply.is_object())
+      throw EnvError("bad_reply", "bridge at " + address + " sent a reply that is not a JSON object");
+    try {
+      throw_if_error_reply(reply);
+    } catch (const EnvError& e) {
+      // The bridge closes the connection after these codes.
+      if (e.code == "busy" || e.code == "version_mismatch" || e.code == "frame_too_large" ||
+          e.code == "empty_frame") {
+        boost::system::error_code ignored;
+        socket.close(ignored);
+      }
+      throw;
+    }
+    return reply;
+  }
+
+  nlohmann::json request(const nlohmann::json& req) {
+    out_frame.assign(kFrameHeaderBytes, '\0');
+    out_frame += req.dump();
+    send_prepared();
+    return receive();
+  }
+};
+
+EnvClient::EnvClient() : impl_(std::make_unique<Impl>()) {
+  std::signal(SIGPIPE, SIG_IGN);  // a dead bridge must give an error, not kill the process
+}
+
+EnvClient::~EnvClient() { close(); }
+
+void EnvClient::connect(const std::string& host, int port) {
+  close();
+  impl_->address = host + ":" + std::to_string(port);
+  boost::system::error_code ec;
+  tcp::resolver resolver(impl_->io);
+  const auto endpoints = resolver.resolve(host, std::to_string(port), ec);
+  if (ec) throw EnvError("connection", "cannot resolve bridge host " + impl_->address + ": " + ec.message());
+  asio::connect(impl_->socket, endpoints, ec);
+  if (ec) {
+    impl_->socket.close();
+    throw EnvError("connection", "cannot connect to the bridge at " + impl_->address + ": " + ec.message());
+  }
+  impl_->socket.set_option(tcp::no_delay(true), ec);
+}
+
+EnvSpec EnvClient::hello(const std::string& client_name) {
+  const auto reply = impl_->request(hello_request(client_name));
+  const auto spec = reply.find("spec");
+  if (spec == reply.end()) throw EnvError("bad_reply", "hello reply has no 'spec'");
+  return env_spec_from_json(*spec);
+}
+
+EnvSpec EnvClient::spec() {
+  const auto reply = impl_->request(nlohmann::json{{"type", "spec"}});
+  const auto spec = reply.find("spec");
+  if (spec == reply.end()) throw EnvError("bad_reply", "spec reply has no 'spec'");
+  return env_spec_from_json(*spec);
+}
+
+StepResult EnvClient::reset(const ResetParams& params) {
+  return step_result_from_json(impl_->request(reset_request(params)));
+}
+
+StepResult EnvClient::step(const Action& action) {
+  impl_->out_frame.assign(kFrameHeaderBytes, '\0');
+  write_step_request(impl_->out_frame, action);
+  impl_->send_prepared();
+  return step_result_from_json(impl_->receive());
+}
+
+void EnvClient::close() {
+  if (!impl_ || !impl_->socket.is_open()) return;
+  try {
+    impl_->request(nlohmann::json{{"type", "close"}});
+  } catch (const std::exception&) {
+    // closing anyway
+  }
+  boost::system::error_code ignored;
+  impl_->socket.shutdown(tcp::socket::shutdown_both, ignored);
+  impl_->socket.close(ignored);
+}
+
+bool EnvClient::connected() const { return impl_->socket.is_open(); }
+
+const std::string& EnvClient::address() const { return impl_->address; }
+
+}  // namespace lc

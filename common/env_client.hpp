@@ -1,0 +1,43 @@
+// EnvClient: a blocking client of traci_bridge (PROTOCOL.md). One request in flight at a time.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "env_types.hpp"
+
+namespace lc {
+
+// Talks to one bridge. Every call throws lc::EnvError: with the bridge's error code on an error reply
+// (e.g. "not_reset", "sumo_error", "busy"), "connection" when the bridge cannot be reached or the
+// connection dies (the client is then disconnected), "bad_reply" when a reply is malformed.
+class EnvClient {
+ public:
+  EnvClient();
+  ~EnvClient();
+  EnvClient(const EnvClient&) = delete;
+  EnvClient& operator=(const EnvClient&) = delete;
+
+  // Opens a TCP connection to the bridge at host:port (no request sent yet).
+  void connect(const std::string& host, int port);
+  // Handshake; must be the first request. Returns the bridge's env spec (with the protocol constants).
+  EnvSpec hello(const std::string& client_name);
+  // The env spec again (after hello).
+  EnvSpec spec();
+  // Starts an episode; returns its first observation.
+  StepResult reset(const ResetParams& params);
+  // One 0.1 s step with the given action.
+  StepResult step(const Action& action);
+  // Sends close (if connected), then closes the socket. Never throws.
+  void close();
+  // True while the socket is open.
+  bool connected() const;
+  // "host:port" of the bridge, for messages.
+  const std::string& address() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lc
