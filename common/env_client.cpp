@@ -1,5 +1,7 @@
 #include "env_client.hpp"
 
+#include <utility>  // before Asio: Boost 1.74 with C++20 needs std::exchange declared
+
 #include <boost/asio.hpp>
 #include <csignal>
 #include <cstring>

@@ -1,0 +1,91 @@
+// traci_bridge: connects to a running SUMO over TraCI and serves the lane-change environment on a
+// TCP port (PROTOCOL.md). Stops cleanly on SIGINT/SIGTERM.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+
+#include "bridge_server.hpp"
+#include "env/sumo_environment.hpp"
+
+#ifndef LC_SUMO_NET_DIR
+#define LC_SUMO_NET_DIR "sumo_net"
+#endif
+
+int main(int argc, char** argv) {
+  std::signal(SIGPIPE, SIG_IGN);  // a dead peer (client or SUMO) must give an error, not kill the bridge
+  lc::SumoEnvConfig env_config;
+  env_config.sumocfg_path = std::string(LC_SUMO_NET_DIR) + "/lane_change.sumocfg";
+  lc::BridgeServerOptions server_options;
+  std::string log_level = "info";
+
+  CLI::App app{"traci_bridge: the lane-change RL environment over a running SUMO, served on a TCP port"};
+  app.add_option("--sumo-host", env_config.sumo_host, "host of the running SUMO's TraCI server")
+      ->capture_default_str();
+  app.add_option("--sumo-port", env_config.sumo_port, "SUMO's TraCI port (its --remote-port)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--port", server_options.port, "TCP port to serve clients on (0: any free port)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--bind", server_options.bind_address, "interface to listen on")->capture_default_str();
+  app.add_option("--sumocfg", env_config.sumocfg_path, "scenario config, loaded again on every reset")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  app.add_flag("--sublane", env_config.sublane, "sublane model: --lateral-resolution 0.8 (lane changes take time)");
+  app.add_option("--work-dir", env_config.work_dir,
+                 "directory for per-episode route files (default: $TMPDIR/traci_bridge_<port>)");
+  app.add_option("--sumo-connect-retries", env_config.connect_retries,
+                 "TraCI connection attempts, 1 s apart, before giving up")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 3600));
+  app.add_option("--idle-timeout-s", server_options.idle_timeout_s,
+                 "drop a client that sends nothing for this long, s (0: never)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  CLI11_PARSE(app, argc, argv);
+
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_pattern("[%H:%M:%S.%e] [traci_bridge] [%l] %v");
+  if (env_config.work_dir.empty()) {
+    const char* tmp = std::getenv("TMPDIR");
+    env_config.work_dir = std::string(tmp && *tmp ? tmp : "/tmp") + "/traci_bridge_" +
+                          std::to_string(server_options.port);
+  }
+
+  lc::SumoEnvironment env(env_config);
+  try {
+    spdlog::info("connecting to SUMO at {}:{}", env_config.sumo_host, env_config.sumo_port);
+    env.connect();
+  } catch (const std::exception& e) {
+    spdlog::error("cannot connect to SUMO at {}:{}: {}", env_config.sumo_host, env_config.sumo_port, e.what());
+    return 1;
+  }
+  try {
+    lc::BridgeServer server(env, server_options);
+    boost::asio::signal_set signals(server.io(), SIGINT, SIGTERM);
+    signals.async_wait([&server](const boost::system::error_code& ec, int signal_number) {
+      if (ec) return;
+      spdlog::info("signal {} received: stopping", signal_number);
+      server.stop();
+    });
+    const lc::EnvSpec spec = env.spec();
+    spdlog::info("serving {} (sublane={}, sumocfg {}) on {}:{}", spec.sumo_version, spec.sublane,
+                 env_config.sumocfg_path, server_options.bind_address, server.port());
+    server.run();
+    const auto stats = server.stats();
+    spdlog::info("stopped: {} clients served, {} rejected busy, {} requests, {} error replies", stats.clients_served,
+                 stats.clients_rejected, stats.requests, stats.error_replies);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    env.close();
+    return 1;
+  }
+  env.close();
+  return 0;
+}
