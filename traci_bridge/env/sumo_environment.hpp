@@ -3,8 +3,10 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "environment.hpp"
+#include "episode_layout.hpp"
 
 namespace lc {
 
@@ -17,6 +19,10 @@ struct SumoEnvConfig {
   bool sublane = false;                 // true: --lateral-resolution 0.8 on every load
   double missing_gap_m = 200.0;         // gap of an absent vehicle (or one beyond it), m
   int connect_retries = 30;             // libtraci connection attempts (1 s apart) before giving up
+  LayoutConfig layout;                  // road geometry and episode start rules
+  double road_end_margin_m = 10.0;      // episode truncated once the ego's front is this close to the end, m
+  double context_range_m = 230.0;       // radius of the context subscription (> missing_gap_m + lengths), m
+  std::vector<std::string> extra_sumo_args;  // appended to the SUMO arguments on every reset's load
 };
 
 // The environment of SPEC section 3 over one SUMO process. Not thread-safe; one client at a time.

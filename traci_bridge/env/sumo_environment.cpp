@@ -1,0 +1,241 @@
+#include "sumo_environment.hpp"
+
+#include <libsumo/libtraci.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "episode_rules.hpp"
+#include "observation.hpp"
+#include "reward.hpp"
+#include "traci_reader.hpp"
+#include "ttc.hpp"
+
+namespace lc {
+namespace {
+
+constexpr const char* kEgoId = "ego";              // the ego's SUMO id
+constexpr const char* kBridgeVersion = "0.1.0";    // reported in the handshake
+constexpr int kAgentSpeedMode = 32;                // all speed checks off: the commanded speed is obeyed
+constexpr int kAgentLaneChangeMode = 0;            // no lane changes of SUMO's own; TraCI's are executed
+constexpr double kLaneChangeDurationS = 1.0;       // how long a commanded lane change request stays active, s
+constexpr double kSublaneResolutionM = 0.8;        // --lateral-resolution in sublane mode, m
+
+// Runs one libtraci call; any failure (TraCIException, a dead SUMO's tcpip error) becomes sumo_error.
+template <class F>
+auto traci_call(const std::string& what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const EnvError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw EnvError("sumo_error", what + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+struct SumoEnvironment::Impl {
+  SumoEnvConfig config;              // as given
+  bool connected = false;            // a TraCI connection is open
+  std::string sumo_version;          // as SUMO reported it on connect
+  bool active = false;               // an episode is running (reset done, not ended)
+  ResetParams params;                // the running episode's parameters
+  double episode_start_s = 0.0;      // sim time of the reset observation, s
+  int episode_step = 0;              // steps taken in the episode
+  SumoReading last;                  // reading after the latest reset or step
+  std::array<double, kStateDim> last_state{};  // state after the latest reset or step
+  double prev_accel_mps2 = 0.0;      // a_{t-1}: executed acceleration of the previous step (0 after reset)
+
+  std::string route_file() const {
+    return (std::filesystem::path(config.work_dir) /
+            ("episode_" + std::to_string(::getpid()) + "_" + std::to_string(config.sumo_port) + ".rou.xml"))
+        .string();
+  }
+
+  StepResult observe(const SumoReading& reading) {
+    StepResult r;
+    const Neighbours neighbours = neighbours_of(reading, config.layout.lanes);
+    r.state = assemble_state(neighbours, reading.ego, config.missing_gap_m);
+    r.ttc_leader_s = leader_ttc(r.state[kDF0], reading.ego.speed_mps, r.state[kVF0]);
+    r.ttc_follower_s = follower_ttc(r.state[kDR0], r.state[kVR0], reading.ego.speed_mps);
+    r.cost = ttc_cost(r.ttc_leader_s, r.ttc_follower_s);
+    r.ego_lane = reading.ego.lane;
+    r.ego_pos_m = reading.ego.pos_m;
+    r.ego_speed_mps = reading.ego.speed_mps;
+    r.accel_executed_mps2 = reading.ego.accel_mps2;
+    r.sim_time_s = reading.sim_time_s;
+    return r;
+  }
+};
+
+SumoEnvironment::SumoEnvironment(SumoEnvConfig config) : impl_(std::make_unique<Impl>()) {
+  impl_->config = std::move(config);
+}
+
+SumoEnvironment::~SumoEnvironment() {
+  try {
+    close();
+  } catch (...) {
+  }
+}
+
+void SumoEnvironment::connect() {
+  std::signal(SIGPIPE, SIG_IGN);
+  auto& c = impl_->config;
+  const std::string where = c.sumo_host + ":" + std::to_string(c.sumo_port);
+  try {
+    libtraci::Simulation::init(c.sumo_port, c.connect_retries, c.sumo_host);
+    impl_->sumo_version = libtraci::Simulation::getVersion().second;
+  } catch (const std::exception& e) {
+    throw EnvError("sumo_error", "cannot connect to SUMO at " + where + " (" + std::to_string(c.connect_retries) +
+                                     " attempts): " + e.what());
+  }
+  impl_->connected = true;
+  spdlog::info("connected to {} at {}", impl_->sumo_version, where);
+}
+
+void SumoEnvironment::close() {
+  impl_->active = false;
+  if (!impl_->connected) return;
+  impl_->connected = false;
+  try {
+    libtraci::Simulation::close();
+  } catch (const std::exception& e) {
+    spdlog::warn("closing the TraCI connection: {}", e.what());
+  }
+}
+
+EnvSpec SumoEnvironment::spec() const {
+  EnvSpec s;
+  s.sumo_version = impl_->sumo_version;
+  s.bridge_version = kBridgeVersion;
+  s.sublane = impl_->config.sublane;
+  s.road_length_m = impl_->config.layout.road_length_m;
+  s.lanes = impl_->config.layout.lanes;
+  s.ttc_threshold_s = kTtcThresholdS;
+  s.missing_gap_m = impl_->config.missing_gap_m;
+  s.speed_limit_mps = kSpeedBandHighMps;
+  return s;
+}
+
+StepResult SumoEnvironment::reset(const ResetParams& params) {
+  Impl& m = *impl_;
+  m.active = false;
+  if (!m.connected) throw EnvError("sumo_error", "reset: not connected to SUMO (call connect first)");
+  if (!std::isfinite(params.time_limit_s) || params.time_limit_s <= 0.0)
+    throw EnvError("bad_request", "reset: time_limit_s must be a finite number > 0");
+  const EpisodeLayout layout = make_episode_layout(params, m.config.layout);
+  const std::string ego_type = params.ego_driver == EgoDriver::kSumo ? "ego_sumo" : "ego";
+
+  std::error_code ec;
+  std::filesystem::create_directories(m.config.work_dir, ec);
+  const std::string route_path = m.route_file();
+  {
+    std::ofstream out(route_path, std::ios::trunc);
+    out << route_file_xml(layout, m.config.layout, ego_type);
+    if (!out) throw EnvError("sumo_error", "reset: cannot write the episode route file " + route_path);
+  }
+
+  std::vector<std::string> args = {"-c", m.config.sumocfg_path, "-r", route_path, "--seed",
+                                   std::to_string(layout.sumo_seed)};
+  if (m.config.sublane) {
+    args.push_back("--lateral-resolution");
+    args.push_back(std::to_string(kSublaneResolutionM));
+  }
+  args.insert(args.end(), m.config.extra_sumo_args.begin(), m.config.extra_sumo_args.end());
+
+  traci_call("reset: loading " + m.config.sumocfg_path + " with " + route_path,
+             [&] { libtraci::Simulation::load(args); });
+  // Vehicles departing at 0 enter the network during the first step.
+  traci_call("reset: first simulation step", [] { libtraci::Simulation::step(); });
+  traci_call("reset: the ego was not inserted; setting it up", [&] {
+    if (params.ego_driver == EgoDriver::kAgent) {
+      libtraci::Vehicle::setSpeedMode(kEgoId, kAgentSpeedMode);
+      libtraci::Vehicle::setLaneChangeMode(kEgoId, kAgentLaneChangeMode);
+    }
+    subscribe_episode(kEgoId, m.config.missing_gap_m, m.config.context_range_m);
+  });
+  m.last = traci_call("reset: reading the subscriptions", [] { return read_subscriptions(kEgoId); });
+  if (!m.last.ego_present) throw EnvError("sumo_error", "reset: the ego is not in the simulation after insertion");
+
+  m.params = params;
+  m.episode_start_s = m.last.sim_time_s;
+  m.episode_step = 0;
+  m.prev_accel_mps2 = 0.0;
+  StepResult r = m.observe(m.last);
+  r.accel_executed_mps2 = 0.0;
+  r.state[kAEgo] = 0.0;
+  r.lane_change_allowed = is_decision_step(0);
+  m.last_state = r.state;
+  m.active = true;
+  return r;
+}
+
+StepResult SumoEnvironment::step(const Action& action) {
+  Impl& m = *impl_;
+  if (!m.active) throw EnvError("not_reset", "step: no episode is running (reset first; the last one may have ended)");
+  if (!std::isfinite(action.accel_mps2))
+    throw EnvError("non_finite_action", "step: accel is not a finite number");
+  if (action.lane_change != kKeepLane && action.lane_change != kChangeLane)
+    throw EnvError("bad_request", "step: lane_change must be 0 or 1, got " + std::to_string(action.lane_change));
+
+  const bool agent = m.params.ego_driver == EgoDriver::kAgent;
+  const bool decision = is_decision_step(m.episode_step);
+  const int lane_change = agent && decision ? action.lane_change : kKeepLane;
+  const int lane_before = m.last.ego.lane;
+  const std::array<double, kStateDim> state_before = m.last_state;
+
+  m.active = false;  // stays false if SUMO fails below
+  if (agent) {
+    const double accel = clip_accel(action.accel_mps2);
+    traci_call("step: commanding the ego's speed", [&] {
+      libtraci::Vehicle::setSpeed(kEgoId, commanded_speed(m.last.ego.speed_mps, accel));
+      if (lane_change == kChangeLane) {
+        libtraci::Vehicle::changeLane(kEgoId, target_lane(lane_before, m.config.layout.lanes), kLaneChangeDurationS);
+      }
+    });
+  }
+  traci_call("step: simulation step", [] { libtraci::Simulation::step(); });
+  m.last = traci_call("step: reading the subscriptions", [] { return read_subscriptions(kEgoId); });
+  if (!m.last.ego_present)
+    throw EnvError("sumo_error", "step: the ego left the simulation at t=" + std::to_string(m.last.sim_time_s) + " s");
+  ++m.episode_step;
+
+  StepResult r = m.observe(m.last);
+  r.lane_change_commanded = lane_change;
+  r.accel_commanded_mps2 = action.accel_mps2;
+  r.lane_change_executed = m.last.ego.lane != lane_before;
+  r.collided = std::find(m.last.colliding_ids.begin(), m.last.colliding_ids.end(), kEgoId) != m.last.colliding_ids.end();
+
+  RewardInputs in;
+  in.lane_change_decided = agent ? lane_change == kChangeLane : r.lane_change_executed;
+  in.lane_change_front_gap_m = state_before[kDF0];
+  in.d_front_m = r.state[kDF0];
+  in.d_rear_m = r.state[kDR0];
+  in.v_ego_mps = r.ego_speed_mps;
+  in.accel_mps2 = r.accel_executed_mps2;
+  in.prev_accel_mps2 = m.prev_accel_mps2;
+  in.collided = r.collided;
+  r.terms = reward_terms(in);
+  r.reward = r.terms.total();
+
+  r.terminated = r.collided;
+  r.truncated = !r.terminated &&
+                (reached_road_end(r.ego_pos_m, m.config.layout.road_length_m, m.config.road_end_margin_m) ||
+                 reached_time_limit(r.sim_time_s - m.episode_start_s, m.params.time_limit_s));
+  r.episode_step = m.episode_step;
+  r.lane_change_allowed = is_decision_step(m.episode_step);
+
+  m.prev_accel_mps2 = r.accel_executed_mps2;
+  m.last_state = r.state;
+  m.active = !r.terminated && !r.truncated;
+  return r;
+}
+
+}  // namespace lc
