@@ -64,12 +64,16 @@ struct BridgeServer::Impl : std::enable_shared_from_this<BridgeServer::Impl> {
   tcp::acceptor acceptor{io};   // listening socket
   bool client_active = false;   // a client is being served
   std::weak_ptr<tcp::socket> active_socket;  // the served client's connection
+  std::shared_ptr<tcp::socket> waiting;      // a client that arrived while another was served
+  asio::steady_timer waiting_timer{io};      // ends the waiting client's grace period
   BridgeServerStats stats;      // counters
 
   Impl(Environment& environment, BridgeServerOptions opts) : env(environment), options(std::move(opts)) {}
 
   void accept_next();
   void reject_busy(std::shared_ptr<tcp::socket> socket);
+  void start_session(std::shared_ptr<tcp::socket> socket);
+  void session_ended();
 };
 
 namespace {
@@ -157,7 +161,7 @@ class Session : public std::enable_shared_from_this<Session> {
       error_code ignored;
       socket_->close(ignored);
     }
-    server_->client_active = false;
+    server_->session_ended();
   }
 
   std::shared_ptr<BridgeServer::Impl> server_;  // the server (clears client_active when done)
@@ -191,6 +195,23 @@ void BridgeServer::Impl::reject_busy(std::shared_ptr<tcp::socket> socket) {
   });
 }
 
+void BridgeServer::Impl::start_session(std::shared_ptr<tcp::socket> socket) {
+  client_active = true;
+  active_socket = socket;
+  ++stats.clients_served;
+  std::make_shared<Session>(shared_from_this(), std::move(socket))->start();
+}
+
+void BridgeServer::Impl::session_ended() {
+  client_active = false;
+  if (waiting) {
+    waiting_timer.cancel();
+    auto next = std::move(waiting);
+    waiting.reset();
+    start_session(std::move(next));
+  }
+}
+
 void BridgeServer::Impl::accept_next() {
   auto socket = std::make_shared<tcp::socket>(io);
   acceptor.async_accept(*socket, [self = shared_from_this(), socket](const error_code& ec) {
@@ -198,13 +219,19 @@ void BridgeServer::Impl::accept_next() {
     if (!ec) {
       error_code ignored;
       socket->set_option(tcp::no_delay(true), ignored);
-      if (self->client_active) {
-        self->reject_busy(socket);
+      if (!self->client_active) {
+        self->start_session(socket);
+      } else if (!self->waiting) {
+        self->waiting = socket;
+        self->waiting_timer.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+            std::chrono::duration<double>(self->options.busy_grace_s)));
+        self->waiting_timer.async_wait([self](const error_code& timer_ec) {
+          if (timer_ec || !self->waiting) return;
+          self->reject_busy(std::move(self->waiting));
+          self->waiting.reset();
+        });
       } else {
-        self->client_active = true;
-        self->active_socket = socket;
-        ++self->stats.clients_served;
-        std::make_shared<Session>(self, socket)->start();
+        self->reject_busy(socket);
       }
     } else {
       spdlog::warn("accept failed: {}", ec.message());
@@ -235,6 +262,8 @@ BridgeServer::~BridgeServer() {
   error_code ignored;
   impl_->acceptor.close(ignored);
   if (auto socket = impl_->active_socket.lock()) socket->close(ignored);
+  if (impl_->waiting) impl_->waiting->close(ignored);
+  impl_->waiting_timer.cancel();
   impl_->io.restart();
   impl_->io.poll();  // runs the aborted handlers, which release their references to impl_
 }

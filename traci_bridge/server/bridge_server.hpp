@@ -1,5 +1,6 @@
 // BridgeServer: serves one lane-change Environment to clients over TCP (PROTOCOL.md), with Boost.Asio.
-// One client at a time; a client connecting meanwhile gets a `busy` error reply and is disconnected.
+// One client at a time; a client connecting meanwhile waits busy_grace_s for the served one to leave
+// (so a client that reconnects at once is served), then gets a `busy` error reply and is disconnected.
 #pragma once
 
 #include <utility>  // before Asio: Boost 1.74 with C++20 needs std::exchange declared
@@ -17,6 +18,8 @@ struct BridgeServerOptions {
   std::string bind_address = "127.0.0.1";  // interface to listen on
   int port = 9100;                         // TCP port (0: any free port, see BridgeServer::port)
   double idle_timeout_s = 0.0;             // drop a client silent for this long, s (0: never)
+  double busy_grace_s = 0.25;              // a client arriving while another is served waits this long
+                                           // for it to leave before getting busy, s
 };
 
 // Counters of what the server did (for logs and tests).
