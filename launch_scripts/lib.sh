@@ -1,0 +1,90 @@
+# Shared functions of the launch scripts (source it; needs bash). Ports are checked with `ss -ltn`,
+# never by connecting: SUMO takes any connection to its TraCI port as its client.
+
+lc_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+export SUMO_HOME="${SUMO_HOME:-/usr/share/sumo}"
+lc_started_pids=()   # processes this script started, stopped on exit (last started first)
+
+# lc_log MESSAGE...: prints a message prefixed with the script's name.
+lc_log() { echo "[$(basename "$0")] $*" >&2; }
+
+# lc_die MESSAGE...: prints the message and exits 1 (the exit trap stops what was started).
+lc_die() { lc_log "error: $*"; exit 1; }
+
+# lc_port_in_use PORT: true when something listens on TCP PORT.
+lc_port_in_use() {
+  [ -n "$(ss -ltnH "sport = :$1" 2>/dev/null)" ]
+}
+
+# lc_require_free_port PORT WHAT: exits with a clear message when PORT is already in use.
+lc_require_free_port() {
+  if lc_port_in_use "$1"; then
+    local who
+    who="$(ss -ltnpH "sport = :$1" 2>/dev/null | grep -o 'users:(([^)]*' | head -1 | sed 's/users:((//')"
+    lc_die "port $1 (for $2) is already in use${who:+ by $who}; choose another one (see --help)"
+  fi
+}
+
+# lc_wait_listening PORT PID TIMEOUT_S WHAT: waits until PORT listens; exits if PID dies or time runs out.
+lc_wait_listening() {
+  local port="$1" pid="$2" timeout="$3" what="$4" waited=0
+  while ! lc_port_in_use "$port"; do
+    kill -0 "$pid" 2>/dev/null || lc_die "$what (pid $pid) exited before listening on port $port"
+    sleep 0.05
+    waited=$((waited + 1))
+    [ "$waited" -le $((timeout * 20)) ] || lc_die "$what (pid $pid) did not listen on port $port within ${timeout}s"
+  done
+}
+
+# lc_stop_pid PID: SIGTERM, up to 3 s grace, then SIGKILL.
+lc_stop_pid() {
+  local pid="$1" i
+  kill -0 "$pid" 2>/dev/null || return 0
+  kill -TERM "$pid" 2>/dev/null || true
+  for i in $(seq 30); do
+    kill -0 "$pid" 2>/dev/null || { wait "$pid" 2>/dev/null || true; return 0; }
+    sleep 0.1
+  done
+  kill -KILL "$pid" 2>/dev/null || true
+  wait "$pid" 2>/dev/null || true
+}
+
+# lc_cleanup: stops every started process, last first (installed as the exit trap).
+lc_cleanup() {
+  local i
+  for ((i = ${#lc_started_pids[@]} - 1; i >= 0; i--)); do
+    lc_stop_pid "${lc_started_pids[$i]}"
+  done
+  lc_started_pids=()
+}
+trap lc_cleanup EXIT
+trap 'lc_log "interrupted"; exit 130' INT
+trap 'lc_log "terminated"; exit 143' TERM
+
+# lc_start LOGFILE CMD...: starts CMD in the background (output to LOGFILE, "" keeps it on the terminal),
+# records it for cleanup; sets lc_last_pid.
+lc_start() {
+  local log="$1"
+  shift
+  if [ -n "$log" ]; then
+    mkdir -p "$(dirname "$log")"
+    "$@" >"$log" 2>&1 &
+  else
+    "$@" &
+  fi
+  lc_last_pid=$!
+  lc_started_pids+=("$lc_last_pid")
+}
+
+# lc_build_dir: the build directory (LC_BUILD_DIR or build/).
+lc_build_dir() { echo "${LC_BUILD_DIR:-$lc_root/build}"; }
+
+# lc_ensure_built: builds the project when traci_bridge or rollout is missing.
+lc_ensure_built() {
+  local bin
+  bin="$(lc_build_dir)/bin"
+  if [ ! -x "$bin/traci_bridge" ] || [ ! -x "$bin/rollout" ]; then
+    lc_log "building (traci_bridge or rollout missing in $bin)"
+    "$lc_root/launch_scripts/build.sh" >&2
+  fi
+}

@@ -1,0 +1,19 @@
+// The rollout's per-step CSV: one row per observation (the reset's as step 0, then one per step).
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+#include "env_types.hpp"
+
+namespace lc {
+
+// The CSV header line (no newline), columns in the order step_csv_row writes them.
+std::string step_csv_header();
+
+// One CSV row (no newline): episode index, seed, the action sent for this step (zero on the reset row)
+// and the bridge's result. Infinite TTCs are written as "inf".
+std::string step_csv_row(int episode, std::uint64_t seed, const Action& sent, const StepResult& result);
+
+}  // namespace lc
