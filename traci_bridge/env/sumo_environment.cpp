@@ -131,7 +131,10 @@ StepResult SumoEnvironment::reset(const ResetParams& params) {
   if (!std::isfinite(params.time_limit_s) || params.time_limit_s <= 0.0)
     throw EnvError("bad_request", "reset: time_limit_s must be a finite number > 0");
   const EpisodeLayout layout = make_episode_layout(params, m.config.layout);
-  const std::string ego_type = params.ego_driver == EgoDriver::kSumo ? "ego_sumo" : "ego";
+  // SUMO's driver gets the traffic's models; the agent's ego needs SL2015 once sublanes are on.
+  const std::string ego_type = params.ego_driver == EgoDriver::kSumo ? "ego_sumo"
+                               : m.config.sublane                     ? "ego_sublane"
+                                                                      : "ego";
 
   std::error_code ec;
   std::filesystem::create_directories(m.config.work_dir, ec);
