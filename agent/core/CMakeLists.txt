@@ -1,0 +1,17 @@
+# agent_core: the learner (networks, PASAC / PASAC-PIDLag, PID Lagrangian, replay, checkpoints).
+find_library(OPENBLAS_LIBRARY NAMES openblas PATHS /usr/lib/x86_64-linux-gnu/openblas-pthread /usr/lib/x86_64-linux-gnu)
+if(NOT OPENBLAS_LIBRARY)
+  message(FATAL_ERROR "OpenBLAS not found: install libopenblas-dev")
+endif()
+
+add_library(agent_core STATIC
+  pasac_config.cpp
+  pid_lagrangian.cpp
+  replay_buffer.cpp
+  binary_io.cpp
+  policy.cpp
+  pasac_agent.cpp
+  checkpoint.cpp)
+target_include_directories(agent_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(agent_core PUBLIC EIGEN_USE_BLAS EIGEN_DONT_PARALLELIZE)
+target_link_libraries(agent_core PUBLIC Eigen3::Eigen ${OPENBLAS_LIBRARY} spdlog::spdlog PRIVATE project_warnings)

@@ -1,0 +1,65 @@
+// Adam optimiser with PyTorch's semantics (torch.optim.Adam, no weight decay, no amsgrad).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "nn/mlp.hpp"
+
+namespace lc::agent::nn {
+
+template <class T>
+class Adam {
+ public:
+  Adam() = default;
+  // Zero moments for num_params parameters; lr is the step size, betas and eps as in PyTorch.
+  Adam(Eigen::Index num_params, double lr, double beta1 = 0.9, double beta2 = 0.999, double eps = 1e-8)
+      : lr_(lr), beta1_(beta1), beta2_(beta2), eps_(eps),
+        m_(Vector<T>::Zero(num_params)), v_(Vector<T>::Zero(num_params)) {}
+
+  // One step: m = b1 m + (1-b1) g; v = b2 v + (1-b2) g^2; p -= lr/(1-b1^t) * m / (sqrt(v)/sqrt(1-b2^t) + eps).
+  void step(Vector<T>& params, const Vector<T>& grads) {
+    ++step_count_;
+    const double bias_correction1 = 1.0 - std::pow(beta1_, static_cast<double>(step_count_));
+    const double bias_correction2 = 1.0 - std::pow(beta2_, static_cast<double>(step_count_));
+    const T step_size = static_cast<T>(lr_ / bias_correction1);
+    const T sqrt_bc2 = static_cast<T>(std::sqrt(bias_correction2));
+    const T b1 = static_cast<T>(beta1_), b2 = static_cast<T>(beta2_);
+    const T one_minus_b1 = static_cast<T>(1.0 - beta1_), one_minus_b2 = static_cast<T>(1.0 - beta2_);
+    const T eps = static_cast<T>(eps_);
+    T* p = params.data();
+    T* m = m_.data();
+    T* v = v_.data();
+    const T* g = grads.data();
+    const Eigen::Index n = params.size();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      m[i] = b1 * m[i] + one_minus_b1 * g[i];
+      v[i] = b2 * v[i] + one_minus_b2 * g[i] * g[i];
+      p[i] -= step_size * (m[i] / (std::sqrt(v[i]) / sqrt_bc2 + eps));
+    }
+  }
+
+  // First moments, (num_params).
+  Vector<T>& first_moment() { return m_; }
+  const Vector<T>& first_moment() const { return m_; }
+  // Second moments, (num_params).
+  Vector<T>& second_moment() { return v_; }
+  const Vector<T>& second_moment() const { return v_; }
+  // Number of steps taken.
+  std::uint64_t step_count() const { return step_count_; }
+  // Sets the number of steps taken (checkpoint restore).
+  void set_step_count(std::uint64_t steps) { step_count_ = steps; }
+  // Learning rate.
+  double lr() const { return lr_; }
+
+ private:
+  double lr_ = 1e-3;               // step size
+  double beta1_ = 0.9;             // first-moment decay
+  double beta2_ = 0.999;           // second-moment decay
+  double eps_ = 1e-8;              // denominator offset
+  Vector<T> m_;                    // first moments, (num_params)
+  Vector<T> v_;                    // second moments, (num_params)
+  std::uint64_t step_count_ = 0;   // steps taken
+};
+
+}  // namespace lc::agent::nn

@@ -1,0 +1,120 @@
+// PasacAgent: the learner of the `agent` process. Owns the networks (PasacLearner<float>), the replay
+// buffer, the observation scaling, the PID Lagrangian with its Jc window, the RNGs and step counters,
+// and reads/writes checkpoints and exported policies. Not thread-safe: act from another thread through
+// a Policy copy refreshed with copy_policy_to().
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "binary_io.hpp"
+#include "hybrid_policy.hpp"
+#include "obs_normalizer.hpp"
+#include "pasac_config.hpp"
+#include "pasac_learner.hpp"
+#include "pid_lagrangian.hpp"
+#include "policy.hpp"
+#include "replay_buffer.hpp"
+#include "rng.hpp"
+
+namespace lc::agent {
+
+// What one gradient step reports.
+struct UpdateMetrics {
+  CriticStats critic;            // losses/qf1, qf2, qc and Q means
+  ActorStats actor;              // losses/actor, L_r, L_c, log pi_c and discrete entropy
+  double lambda = 0.0;           // Lagrange multiplier after the step (PIDLag; 0 for PASAC)
+  double jc = 0.0;               // Jc used for the lambda update (mean cost of the window)
+  std::uint64_t grad_step = 0;   // gradient steps taken, including this one
+};
+
+class PasacAgent {
+ public:
+  // Version of the checkpoint file format.
+  static constexpr std::uint32_t kCheckpointVersion = 1;
+
+  // A fresh agent; state_low/high (state_dim each) are the env spec's bounds used for scaling.
+  // Throws std::invalid_argument on a bad config or bounds.
+  PasacAgent(const PasacConfig& config, std::vector<double> state_low, std::vector<double> state_high);
+
+  // Action from the current actor for a raw state (stochastic unless deterministic), using the act RNG.
+  HybridAction act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic);
+  // Uniform random action (before learning starts): a_c ~ U[b - k, b + k], a_d ~ U{0,1} when allowed.
+  HybridAction random_action(bool lane_change_allowed);
+  // Stores a transition in the replay buffer and counts an env step.
+  void observe(const Transition& transition);
+  // True once the buffer holds at least one batch.
+  bool can_update() const { return buffer_.size() >= config_.batch_size; }
+  // One gradient step: critics, actor, targets, then lambda (PIDLag, once an episode has finished).
+  UpdateMetrics update();
+  // Adds a finished episode's undiscounted cost to the Jc window (last jc_window_episodes episodes).
+  void record_episode_cost(double episode_cost);
+
+  // Mean of the Jc window (0 while empty).
+  double jc() const;
+  // Last episode costs, oldest first.
+  const std::deque<double>& jc_window() const { return jc_window_; }
+  // Current Lagrange multiplier (0 for PASAC).
+  double lambda() const { return config_.uses_cost() ? pid_.lambda() : 0.0; }
+  // PID Lagrangian (state for logging).
+  const PidLagrangian& pid() const { return pid_; }
+
+  // Writes a checkpoint (format in README) atomically; the replay buffer too if include_buffer.
+  void save_checkpoint(const std::string& path, bool include_buffer) const;
+  // Builds an agent from a checkpoint (its own config); throws CheckpointError saying why a file is refused.
+  static std::unique_ptr<PasacAgent> load_checkpoint(const std::string& path);
+  // Restores a checkpoint into this agent; refuses (CheckpointError) a different algorithm, shape or state size.
+  void restore_checkpoint(const std::string& path);
+  // Writes the actor and the scaling as a policy file for Policy::load.
+  void export_policy(const std::string& path) const;
+  // A Policy with a copy of the current actor.
+  Policy make_policy() const;
+  // Refreshes a Policy made by make_policy() with the current actor (one memcpy, no allocation).
+  void copy_policy_to(Policy& policy) const;
+
+  // Configuration.
+  const PasacConfig& config() const { return config_; }
+  // Networks, gradients and optimisers.
+  PasacLearner<float>& learner() { return learner_; }
+  const PasacLearner<float>& learner() const { return learner_; }
+  // Replay buffer.
+  ReplayBuffer& buffer() { return buffer_; }
+  const ReplayBuffer& buffer() const { return buffer_; }
+  // Observation scaling.
+  const ObsNormalizer& normalizer() const { return normalizer_; }
+  // Env steps observed.
+  std::uint64_t env_steps() const { return env_steps_; }
+  // Gradient steps taken.
+  std::uint64_t grad_steps() const { return grad_steps_; }
+  // Episodes recorded with record_episode_cost.
+  std::uint64_t episodes() const { return episodes_; }
+
+ private:
+  void write_state(BinaryWriter& w, bool include_buffer) const;
+  void read_state(BinaryReader& r, const std::string& path);
+
+  PasacConfig config_;                 // settings
+  ObsNormalizer normalizer_;           // raw -> scaled state
+  Rng init_rng_;                       // network initialisation (used once)
+  PasacLearner<float> learner_;        // networks and the gradient step
+  ReplayBuffer buffer_;                // transitions
+  PidLagrangian pid_;                  // lambda (PIDLag)
+  std::deque<double> jc_window_;       // last episode costs, oldest first
+  Rng noise_rng_;                      // reparameterisation noise of the gradient steps
+  Rng act_rng_;                        // action sampling and random actions
+  Batch<float> batch_;                 // sampled minibatch
+  std::vector<std::int64_t> indices_;  // sampled slots
+  nn::RowArray<float> noise_;          // noise at s, (1 x batch)
+  nn::RowArray<float> next_noise_;     // noise at s', (1 x batch)
+  nn::MlpWorkspace<float> act_ws_;     // one-column actor activations
+  nn::Matrix<float> act_input_;        // scaled state, (state_dim x 1)
+  std::uint64_t env_steps_ = 0;        // observe() calls
+  std::uint64_t grad_steps_ = 0;       // update() calls
+  std::uint64_t episodes_ = 0;         // record_episode_cost() calls
+};
+
+}  // namespace lc::agent

@@ -1,0 +1,78 @@
+#include "pasac_config.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace lc::agent {
+
+Algorithm parse_algorithm(const std::string& name) {
+  if (name == "pasac") return Algorithm::kPasac;
+  if (name == "pasac_pidlag" || name == "pasac-pidlag") return Algorithm::kPasacPidLag;
+  throw std::invalid_argument("unknown algorithm '" + name + "' (expected pasac or pasac_pidlag)");
+}
+
+std::string algorithm_name(Algorithm algorithm) {
+  return algorithm == Algorithm::kPasac ? "pasac" : "pasac_pidlag";
+}
+
+PidForm parse_pid_form(const std::string& name) {
+  if (name == "positional") return PidForm::kPositional;
+  if (name == "incremental") return PidForm::kIncremental;
+  throw std::invalid_argument("unknown pid_form '" + name + "' (expected positional or incremental)");
+}
+
+std::string pid_form_name(PidForm form) { return form == PidForm::kPositional ? "positional" : "incremental"; }
+
+namespace {
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("invalid PasacConfig: " + what);
+}
+bool finite(double x) { return std::isfinite(x); }
+}  // namespace
+
+void PasacConfig::validate() const {
+  require(algorithm == Algorithm::kPasac || algorithm == Algorithm::kPasacPidLag, "algorithm unknown");
+  require(state_dim > 0, "state_dim must be > 0");
+  require(finite(gamma) && gamma >= 0 && gamma <= 1, "gamma must be in [0, 1]");
+  require(finite(alpha) && alpha >= 0, "alpha must be finite and >= 0");
+  require(finite(actor_lr) && actor_lr > 0, "actor_lr must be finite and > 0");
+  require(finite(critic_lr) && critic_lr > 0, "critic_lr must be finite and > 0");
+  require(finite(adam_beta1) && adam_beta1 >= 0 && adam_beta1 < 1, "adam_beta1 must be in [0, 1)");
+  require(finite(adam_beta2) && adam_beta2 >= 0 && adam_beta2 < 1, "adam_beta2 must be in [0, 1)");
+  require(finite(adam_eps) && adam_eps > 0, "adam_eps must be finite and > 0");
+  require(batch_size > 0, "batch_size must be > 0");
+  require(buffer_capacity > 0, "buffer_capacity must be > 0");
+  require(learning_starts >= 0, "learning_starts must be >= 0");
+  require(finite(tau) && tau >= 0 && tau <= 1, "tau must be in [0, 1]");
+  require(!actor_hidden.empty(), "actor_hidden must list at least one layer");
+  require(!critic_hidden.empty(), "critic_hidden must list at least one layer");
+  for (int h : actor_hidden) require(h > 0, "actor_hidden widths must be > 0");
+  for (int h : critic_hidden) require(h > 0, "critic_hidden widths must be > 0");
+  require(finite(log_std_min) && finite(log_std_max) && log_std_min < log_std_max,
+          "log_std_min must be < log_std_max (both finite)");
+  require(finite(accel_scale) && accel_scale > 0, "accel_scale must be finite and > 0");
+  require(finite(accel_bias), "accel_bias must be finite");
+  require(finite(pid.kp) && pid.kp >= 0, "pid.kp must be finite and >= 0");
+  require(finite(pid.ki) && pid.ki >= 0, "pid.ki must be finite and >= 0");
+  require(finite(pid.kd) && pid.kd >= 0, "pid.kd must be finite and >= 0");
+  require(finite(pid.cost_limit) && pid.cost_limit >= 0, "pid.cost_limit must be finite and >= 0");
+  require(finite(pid.lambda_init) && pid.lambda_init >= 0, "pid.lambda_init must be finite and >= 0");
+  require(pid.form == PidForm::kPositional || pid.form == PidForm::kIncremental, "pid.form unknown");
+  require(jc_window_episodes > 0, "jc_window_episodes must be > 0");
+}
+
+std::vector<int> PasacConfig::actor_sizes() const {
+  std::vector<int> sizes{state_dim};
+  sizes.insert(sizes.end(), actor_hidden.begin(), actor_hidden.end());
+  sizes.push_back(4);
+  return sizes;
+}
+
+std::vector<int> PasacConfig::critic_sizes() const {
+  std::vector<int> sizes{state_dim + 1};
+  sizes.insert(sizes.end(), critic_hidden.begin(), critic_hidden.end());
+  sizes.push_back(2);
+  return sizes;
+}
+
+}  // namespace lc::agent

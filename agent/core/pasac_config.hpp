@@ -1,0 +1,78 @@
+// Configuration of the PASAC / PASAC-PIDLag learner (SPEC section 4; defaults are the paper's Table 1).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace lc::agent {
+
+// Which algorithm the learner runs.
+enum class Algorithm : std::uint32_t {
+  kPasac = 0,        // reward critics only
+  kPasacPidLag = 1,  // plus a cost critic and a PID Lagrange multiplier
+};
+
+// How the PID Lagrangian turns the constraint error into lambda.
+enum class PidForm : std::uint32_t {
+  kPositional = 0,   // I = max(0, I + Ki e); lambda = max(0, Kp e + I + Kd max(0, de))  (Stooke et al., OmniSafe)
+  kIncremental = 1,  // I += e; lambda = max(0, lambda + Kp e + Ki I + Kd de)            (paper's pseudocode)
+};
+
+// Parses "pasac" / "pasac_pidlag" (also "pasac-pidlag"); throws std::invalid_argument naming the value.
+Algorithm parse_algorithm(const std::string& name);
+// "pasac" or "pasac_pidlag".
+std::string algorithm_name(Algorithm algorithm);
+// Parses "positional" / "incremental"; throws std::invalid_argument naming the value.
+PidForm parse_pid_form(const std::string& name);
+// "positional" or "incremental".
+std::string pid_form_name(PidForm form);
+
+// Gains and limits of the PID Lagrangian.
+struct PidConfig {
+  double kp = 2e-6;            // proportional gain, lambda per unit cost
+  double ki = 2e-7;            // integral gain, lambda per unit cost per update
+  double kd = 1e-7;            // derivative gain, lambda per unit cost change
+  double cost_limit = 0.0;     // d: allowed mean episode cost (undiscounted), cost units
+  double lambda_init = 0.001;  // lambda before the first update (positional: also the initial I)
+  PidForm form = PidForm::kPositional;  // pid_form
+};
+
+struct PasacConfig {
+  Algorithm algorithm = Algorithm::kPasacPidLag;  // PASAC or PASAC-PIDLag
+  int state_dim = 10;                   // observation width (lc::kStateDim)
+  double gamma = 0.99;                  // discount per env step
+  double alpha = 0.2;                   // fixed entropy temperature
+  double actor_lr = 1e-4;               // Adam step size of the actor
+  double critic_lr = 3e-4;              // Adam step size of every critic
+  double adam_beta1 = 0.9;              // Adam first-moment decay
+  double adam_beta2 = 0.999;            // Adam second-moment decay
+  double adam_eps = 1e-8;               // Adam denominator offset
+  int batch_size = 256;                 // transitions per gradient step
+  std::int64_t buffer_capacity = 1000000;  // replay capacity, transitions
+  std::int64_t learning_starts = 10000; // env steps with uniform random actions before learning (trainer)
+  double tau = 0.005;                   // Polyak factor: target = (1 - tau) target + tau online
+  std::vector<int> actor_hidden{256, 256};   // actor hidden layer widths (ReLU)
+  std::vector<int> critic_hidden{256, 256};  // critic hidden layer widths (ReLU)
+  double log_std_min = -20.0;           // clamp of the log-std head (hard clamp, as SB3 / the torch reference)
+  double log_std_max = 2.0;             // clamp of the log-std head
+  double accel_scale = 7.4;             // k in a_c = b + k tanh(u), m/s^2
+  double accel_bias = -2.4;             // b in a_c = b + k tanh(u), m/s^2
+  bool logprob_includes_scale = true;   // log pi_c includes -log k (true density of a_c, as CleanRL)
+  bool normalize_observations = true;   // scale states from [state_low, state_high] to [-1, 1]
+  bool critic_action_scaled = true;     // critics see (a_c - b) / k in [-1, 1] instead of raw m/s^2
+  PidConfig pid;                        // PID Lagrangian (PASAC-PIDLag only)
+  int jc_window_episodes = 10;          // Jc = mean cost of this many last finished episodes
+  std::uint64_t seed = 1;               // seeds init, action noise and replay sampling
+
+  // Throws std::invalid_argument naming the first field that is out of range or non-finite.
+  void validate() const;
+  // True for PASAC-PIDLag.
+  bool uses_cost() const { return algorithm == Algorithm::kPasacPidLag; }
+  // Actor layer sizes {state_dim, actor_hidden..., 4} (mean, log-std, 2 logits).
+  std::vector<int> actor_sizes() const;
+  // Critic layer sizes {state_dim + 1, critic_hidden..., 2} (one Q per discrete action).
+  std::vector<int> critic_sizes() const;
+};
+
+}  // namespace lc::agent

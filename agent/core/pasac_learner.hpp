@@ -1,0 +1,320 @@
+// The PASAC / PASAC-PIDLag gradient step (SPEC section 4) on explicit forward/backward passes.
+// Templated on the scalar so the same code runs in float (training) and double (gradient checks).
+// Buffers are allocated once per batch size: a gradient step at a fixed batch size allocates nothing.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "hybrid_policy.hpp"
+#include "nn/adam.hpp"
+#include "nn/mlp.hpp"
+#include "pasac_config.hpp"
+
+namespace lc::agent {
+
+// One minibatch of transitions, one column per sample.
+template <class T>
+struct Batch {
+  nn::Matrix<T> state;        // normalised s, (state_dim x batch)
+  nn::Matrix<T> next_state;   // normalised s', (state_dim x batch)
+  nn::RowArray<T> accel;      // a_c taken, m/s^2, (1 x batch)
+  Eigen::Array<int, 1, Eigen::Dynamic> lane_change;  // a_d taken in {0, 1}, (1 x batch)
+  nn::RowArray<T> reward;     // r, (1 x batch)
+  nn::RowArray<T> cost;       // c, (1 x batch)
+  nn::RowArray<T> terminated; // 1 if s' is terminal (no bootstrap), (1 x batch)
+  nn::RowArray<T> allowed;    // lane_change_allowed at s, (1 x batch)
+  nn::RowArray<T> next_allowed;  // lane_change_allowed at s', (1 x batch)
+
+  // Allocates every field for this many samples.
+  void resize(int state_dim, int batch) {
+    state.resize(state_dim, batch);
+    next_state.resize(state_dim, batch);
+    for (auto* row : {&accel, &reward, &cost, &terminated, &allowed, &next_allowed}) row->resize(batch);
+    lane_change.resize(batch);
+  }
+  // Number of samples.
+  int size() const { return static_cast<int>(state.cols()); }
+};
+
+// Losses and statistics of the critic part of a step.
+struct CriticStats {
+  double qf1_loss = 0.0;  // mean (Q1(s,a_c)[a_d] - y)^2
+  double qf2_loss = 0.0;  // mean (Q2(s,a_c)[a_d] - y)^2
+  double qc_loss = 0.0;   // mean (Qc(s,a_c)[a_d] - y_c)^2 (PIDLag)
+  double q1_mean = 0.0;   // mean Q1(s,a_c)[a_d]
+  double q2_mean = 0.0;   // mean Q2(s,a_c)[a_d]
+  double qc_mean = 0.0;   // mean Qc(s,a_c)[a_d] (PIDLag)
+  double target_mean = 0.0;  // mean y
+};
+
+// Losses and statistics of the actor part of a step.
+struct ActorStats {
+  double actor_loss = 0.0;   // (L_r + lambda L_c) / (1 + lambda)
+  double loss_r = 0.0;       // L_r
+  double loss_c = 0.0;       // L_c (PIDLag)
+  double logp_c_mean = 0.0;  // mean log pi_c(a_c|s) (minus the continuous entropy estimate)
+  double entropy_d_mean = 0.0;  // mean discrete entropy -sum p log p (0 where masked)
+  double std_mean = 0.0;     // mean sigma of u
+};
+
+template <class T>
+class PasacLearner {
+ public:
+  using Matrix = nn::Matrix<T>;
+  using Vector = nn::Vector<T>;
+  using Row = nn::RowArray<T>;
+
+  // Builds the networks (PyTorch default init from rng, targets copied from the online critics).
+  PasacLearner(const PasacConfig& config, Rng& init_rng)
+      : actor(config.actor_sizes()), q1(config.critic_sizes()), q2(config.critic_sizes()), qc(config.critic_sizes()),
+        config_(config) {
+    config_.validate();
+    heads_.log_std_min = config.log_std_min;
+    heads_.log_std_max = config.log_std_max;
+    heads_.accel_scale = config.accel_scale;
+    heads_.accel_bias = config.accel_bias;
+    heads_.logprob_includes_scale = config.logprob_includes_scale;
+    actor.init_pytorch_default(init_rng);
+    q1.init_pytorch_default(init_rng);
+    q2.init_pytorch_default(init_rng);
+    if (config.uses_cost()) qc.init_pytorch_default(init_rng);
+    q1_target = q1;
+    q2_target = q2;
+    qc_target = qc;
+    actor_grad = Vector::Zero(actor.num_params());
+    q1_grad = Vector::Zero(q1.num_params());
+    q2_grad = Vector::Zero(q2.num_params());
+    qc_grad = Vector::Zero(qc.num_params());
+    actor_opt = make_adam(actor.num_params(), config.actor_lr);
+    q1_opt = make_adam(q1.num_params(), config.critic_lr);
+    q2_opt = make_adam(q2.num_params(), config.critic_lr);
+    qc_opt = make_adam(qc.num_params(), config.critic_lr);
+    reserve(config.batch_size);
+  }
+
+  // Allocates the step buffers for this batch size (no-op when already sized).
+  void reserve(int batch) {
+    if (batch == batch_) return;
+    batch_ = batch;
+    for (auto* ws : {&ws_actor_, &ws_actor_next_}) ws->resize(actor.sizes(), batch);
+    for (auto* ws : {&ws_q1_, &ws_q2_, &ws_qc_, &ws_t1_, &ws_t2_, &ws_tc_}) ws->resize(q1.sizes(), batch);
+    critic_in_.resize(config_.state_dim + 1, batch);
+    critic_in_next_.resize(config_.state_dim + 1, batch);
+    pol_.resize(batch);
+    pol_next_.resize(batch);
+    for (auto* row : {&target_, &target_cost_, &grad_feat_, &grad_part_}) row->resize(batch);
+  }
+
+  // Critic losses for this batch; writes q1_grad, q2_grad (and qc_grad for PIDLag). next_noise (1 x batch)
+  // is the standard normal noise of a'_c ~ pi(.|s').
+  CriticStats compute_critic_grads(const Batch<T>& batch, const Row& next_noise) {
+    reserve(batch.size());
+    const int n = batch.size();
+    const int sd = config_.state_dim;
+    const T alpha = static_cast<T>(config_.alpha), gamma = static_cast<T>(config_.gamma);
+    const bool cost = config_.uses_cost();
+    // Targets: a' ~ pi(.|s'), exact expectation over the discrete action, mask at s'.
+    actor.forward(batch.next_state, ws_actor_next_);
+    evaluate_policy(ws_actor_next_.output(), next_noise, batch.next_allowed, heads_, pol_next_);
+    critic_in_next_.topRows(sd) = batch.next_state;
+    write_action_feature(pol_next_, critic_in_next_);
+    q1_target.forward(critic_in_next_, ws_t1_);
+    q2_target.forward(critic_in_next_, ws_t2_);
+    if (cost) qc_target.forward(critic_in_next_, ws_tc_);
+    const Matrix& t1 = ws_t1_.output();
+    const Matrix& t2 = ws_t2_.output();
+    for (int i = 0; i < n; ++i) {
+      const T m0 = std::min(t1(0, i), t2(0, i)), m1 = std::min(t1(1, i), t2(1, i));
+      const T v = pol_next_.p0(i) * (m0 - alpha * pol_next_.logp0(i)) + pol_next_.p1(i) * (m1 - alpha * pol_next_.logp1(i)) -
+                  alpha * pol_next_.logp_c(i);
+      const T not_done = T(1) - batch.terminated(i);
+      target_(i) = batch.reward(i) + gamma * not_done * v;
+      if (cost) {
+        const Matrix& tc = ws_tc_.output();
+        target_cost_(i) = batch.cost(i) + gamma * not_done * (pol_next_.p0(i) * tc(0, i) + pol_next_.p1(i) * tc(1, i));
+      }
+    }
+    // Online critics at (s, a_c) taken.
+    critic_in_.topRows(sd) = batch.state;
+    if (config_.critic_action_scaled)
+      critic_in_.row(sd) = ((batch.accel - static_cast<T>(config_.accel_bias)) / static_cast<T>(config_.accel_scale)).matrix();
+    else
+      critic_in_.row(sd) = batch.accel.matrix();
+    CriticStats stats;
+    stats.target_mean = static_cast<double>(target_.mean());
+    critic_regression(q1, ws_q1_, batch, target_, q1_grad, stats.qf1_loss, stats.q1_mean);
+    critic_regression(q2, ws_q2_, batch, target_, q2_grad, stats.qf2_loss, stats.q2_mean);
+    if (cost) critic_regression(qc, ws_qc_, batch, target_cost_, qc_grad, stats.qc_loss, stats.qc_mean);
+    return stats;
+  }
+
+  // Actor loss for this batch with the current critics; writes actor_grad only (the critics are
+  // back-propagated to their action input, no critic weight gradient is formed). noise (1 x batch) is the
+  // standard normal noise of a_c ~ pi(.|s); lambda the Lagrange multiplier (ignored by PASAC).
+  ActorStats compute_actor_grads(const Batch<T>& batch, const Row& noise, double lambda) {
+    reserve(batch.size());
+    const int n = batch.size();
+    const int sd = config_.state_dim;
+    const bool cost = config_.uses_cost();
+    const T alpha = static_cast<T>(config_.alpha);
+    const T lam = cost ? static_cast<T>(lambda) : T(0);
+    const T w = T(1) / (static_cast<T>(n) * (T(1) + lam));  // d mean((.)/(1+lambda)) / d(per-sample term)
+    actor.forward(batch.state, ws_actor_);
+    evaluate_policy(ws_actor_.output(), noise, batch.allowed, heads_, pol_);
+    critic_in_.topRows(sd) = batch.state;
+    write_action_feature(pol_, critic_in_);
+    q1.forward(critic_in_, ws_q1_);
+    q2.forward(critic_in_, ws_q2_);
+    if (cost) qc.forward(critic_in_, ws_qc_);
+    const Matrix& o1 = ws_q1_.output();
+    const Matrix& o2 = ws_q2_.output();
+    Matrix& g1 = ws_q1_.output_grad();
+    Matrix& g2 = ws_q2_.output_grad();
+    Matrix& gc = ws_qc_.output_grad();
+    Matrix& ga = ws_actor_.output_grad();
+    ActorStats stats;
+    double sum_r = 0.0, sum_c = 0.0, sum_logp = 0.0, sum_ent = 0.0, sum_std = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const T p[2] = {pol_.p0(i), pol_.p1(i)};
+      const T logp[2] = {pol_.logp0(i), pol_.logp1(i)};
+      T h[2];
+      T lr = alpha * pol_.logp_c(i), lcost = T(0);
+      for (int d = 0; d < 2; ++d) {
+        const bool first_is_min = o1(d, i) <= o2(d, i);
+        const T qmin = first_is_min ? o1(d, i) : o2(d, i);
+        lr += p[d] * (alpha * logp[d] - qmin);
+        // dLoss/dQ: -w p_d on the smaller twin, w lambda p_d on the cost critic.
+        g1(d, i) = first_is_min ? -w * p[d] : T(0);
+        g2(d, i) = first_is_min ? T(0) : -w * p[d];
+        h[d] = alpha * logp[d] - qmin;
+        if (cost) {
+          const T qcv = ws_qc_.output()(d, i);
+          lcost += p[d] * qcv;
+          gc(d, i) = w * lam * p[d];
+          h[d] += lam * qcv;
+        }
+      }
+      sum_r += static_cast<double>(lr);
+      sum_c += static_cast<double>(lcost);
+      sum_logp += static_cast<double>(pol_.logp_c(i));
+      sum_ent -= static_cast<double>(p[0] * logp[0] + p[1] * logp[1]);
+      sum_std += static_cast<double>(pol_.std(i));
+      // Logit gradients: p_k (h_k - sum_d p_d h_d); zero where masked.
+      const T mean_h = p[0] * h[0] + p[1] * h[1];
+      const bool free = pol_.allowed(i) > T(0.5);
+      ga(2, i) = free ? w * p[0] * (h[0] - mean_h) : T(0);
+      ga(3, i) = free ? w * p[1] * (h[1] - mean_h) : T(0);
+    }
+    // Back-propagate the critics to their action row only.
+    q1.backward_input_row(ws_q1_, sd, grad_feat_);
+    q2.backward_input_row(ws_q2_, sd, grad_part_);
+    grad_feat_ += grad_part_;
+    if (cost) {
+      qc.backward_input_row(ws_qc_, sd, grad_part_);
+      grad_feat_ += grad_part_;
+    }
+    const T feat_scale = config_.critic_action_scaled ? T(1) : static_cast<T>(config_.accel_scale);
+    for (int i = 0; i < n; ++i) {
+      const T t = pol_.tanh_u(i);
+      // d(per-sample loss)/du: through the critics' action input and the squash term -log(1 - tanh^2 u).
+      const T du = grad_feat_(i) * feat_scale * (T(1) - t * t) + w * alpha * T(2) * t;
+      ga(0, i) = du;
+      ga(1, i) = pol_.inside(i) * (-w * alpha + du * pol_.std(i) * pol_.eps(i));
+    }
+    actor.backward_params(batch.state, ws_actor_, actor_grad);
+    const double inv_n = 1.0 / n;
+    stats.loss_r = sum_r * inv_n;
+    stats.loss_c = sum_c * inv_n;
+    stats.actor_loss = (stats.loss_r + static_cast<double>(lam) * stats.loss_c) / (1.0 + static_cast<double>(lam));
+    stats.logp_c_mean = sum_logp * inv_n;
+    stats.entropy_d_mean = sum_ent * inv_n;
+    stats.std_mean = sum_std * inv_n;
+    return stats;
+  }
+
+  // Adam step of every critic from its gradient.
+  void step_critics() {
+    q1_opt.step(q1.params(), q1_grad);
+    q2_opt.step(q2.params(), q2_grad);
+    if (config_.uses_cost()) qc_opt.step(qc.params(), qc_grad);
+  }
+  // Adam step of the actor from its gradient.
+  void step_actor() { actor_opt.step(actor.params(), actor_grad); }
+  // Polyak averaging: target = (1 - tau) target + tau online.
+  void update_targets() {
+    const T tau = static_cast<T>(config_.tau), keep = static_cast<T>(1.0 - config_.tau);
+    q1_target.params() = keep * q1_target.params() + tau * q1.params();
+    q2_target.params() = keep * q2_target.params() + tau * q2.params();
+    if (config_.uses_cost()) qc_target.params() = keep * qc_target.params() + tau * qc.params();
+  }
+
+  // y of the last critic step, (1 x batch).
+  const Row& critic_target() const { return target_; }
+  // y_c of the last critic step, (1 x batch) (PIDLag).
+  const Row& cost_target() const { return target_cost_; }
+  // Policy at s' of the last critic step.
+  const PolicySample<T>& next_policy() const { return pol_next_; }
+  // Policy at s of the last actor step.
+  const PolicySample<T>& policy() const { return pol_; }
+
+  // Configuration the learner was built with.
+  const PasacConfig& config() const { return config_; }
+  // Head constants (clamp, squash).
+  const HeadConstants& heads() const { return heads_; }
+
+  nn::Mlp<T> actor;                  // s -> {mean, log-std, logit keep, logit change}
+  nn::Mlp<T> q1, q2;                 // twin reward critics (s, a_c) -> Q per discrete action
+  nn::Mlp<T> qc;                     // cost critic (PIDLag; unused by PASAC)
+  nn::Mlp<T> q1_target, q2_target, qc_target;  // Polyak targets
+  Vector actor_grad, q1_grad, q2_grad, qc_grad;  // gradients, same layout as the parameters
+  nn::Adam<T> actor_opt, q1_opt, q2_opt, qc_opt;  // optimiser states
+
+ private:
+  nn::Adam<T> make_adam(Eigen::Index params, double lr) const {
+    return nn::Adam<T>(params, lr, config_.adam_beta1, config_.adam_beta2, config_.adam_eps);
+  }
+  // Writes the critic action input row from a policy sample: tanh(u) = (a_c - b)/k if scaled, else a_c.
+  void write_action_feature(const PolicySample<T>& pol, Matrix& input) const {
+    const int row = config_.state_dim;
+    if (config_.critic_action_scaled) input.row(row) = pol.tanh_u.matrix();
+    else input.row(row) = pol.accel.matrix();
+  }
+  // MSE regression of critic[a_d] on target over critic_in_; writes grad, loss and mean Q.
+  void critic_regression(const nn::Mlp<T>& net, nn::MlpWorkspace<T>& ws, const Batch<T>& batch, const Row& target,
+                         Vector& grad, double& loss, double& q_mean) {
+    net.forward(critic_in_, ws);
+    const int n = batch.size();
+    const Matrix& q = ws.output();
+    Matrix& g = ws.output_grad();
+    const T scale = T(2) / static_cast<T>(n);
+    double sum_sq = 0.0, sum_q = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const int a = batch.lane_change(i);
+      const T err = q(a, i) - target(i);
+      sum_sq += static_cast<double>(err * err);
+      sum_q += static_cast<double>(q(a, i));
+      g(a, i) = scale * err;
+      g(1 - a, i) = T(0);
+    }
+    loss = sum_sq / n;
+    q_mean = sum_q / n;
+    net.backward_params(critic_in_, ws, grad);
+  }
+
+  PasacConfig config_;    // settings
+  HeadConstants heads_;   // clamp and squash constants
+  int batch_ = 0;         // batch size the buffers hold
+  nn::MlpWorkspace<T> ws_actor_, ws_actor_next_;  // actor at s and at s'
+  nn::MlpWorkspace<T> ws_q1_, ws_q2_, ws_qc_;     // online critics (critic step, then actor step)
+  nn::MlpWorkspace<T> ws_t1_, ws_t2_, ws_tc_;     // target critics at s'
+  Matrix critic_in_;       // [s; action feature], (state_dim+1 x batch)
+  Matrix critic_in_next_;  // [s'; action feature of a'], (state_dim+1 x batch)
+  PolicySample<T> pol_, pol_next_;  // policy at s and at s'
+  Row target_;             // y, (1 x batch)
+  Row target_cost_;        // y_c, (1 x batch)
+  Row grad_feat_;          // dLoss/d(critic action input), (1 x batch)
+  Row grad_part_;          // one critic's share of grad_feat_, (1 x batch)
+};
+
+}  // namespace lc::agent

@@ -1,0 +1,108 @@
+#include "policy.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "binary_io.hpp"
+
+namespace lc::agent {
+
+namespace {
+constexpr char kPolicyMagic[9] = "LCPOLICY";
+}
+
+HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>& ws, nn::Matrix<float>& input,
+                            const ObsNormalizer& normalizer, const HeadConstants& heads,
+                            std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng) {
+  const auto dim = static_cast<std::size_t>(actor.in_size());
+  if (raw_state.size() != dim)
+    throw std::invalid_argument("act: state has " + std::to_string(raw_state.size()) + " entries, expected " + std::to_string(dim));
+  for (std::size_t i = 0; i < dim; ++i)
+    if (!std::isfinite(raw_state[i])) throw std::invalid_argument("act: state[" + std::to_string(i) + "] is not finite");
+  if (ws.batch != 1) ws.resize(actor.sizes(), 1);
+  if (input.rows() != actor.in_size() || input.cols() != 1) input.resize(actor.in_size(), 1);
+  normalizer.apply(raw_state.data(), input.data());
+  actor.forward(input, ws);
+  return act_from_output<float>(ws.output().col(0), lane_change_allowed, deterministic, heads, rng);
+}
+
+Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads)
+    : actor_(std::move(actor)), normalizer_(std::move(normalizer)), heads_(heads) {
+  if (normalizer_.size() != static_cast<std::size_t>(actor_.in_size()))
+    throw std::invalid_argument("Policy: normalizer size does not match the actor input");
+  if (actor_.out_size() != 4) throw std::invalid_argument("Policy: actor must have 4 outputs");
+  ws_.resize(actor_.sizes(), 1);
+  input_.resize(actor_.in_size(), 1);
+}
+
+HybridAction Policy::act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng) {
+  return act_with_actor(actor_, ws_, input_, normalizer_, heads_, raw_state, lane_change_allowed, deterministic, rng);
+}
+
+void Policy::set_actor_params(const nn::Vector<float>& params) {
+  if (params.size() != actor_.num_params())
+    throw std::invalid_argument("Policy::set_actor_params: " + std::to_string(params.size()) + " parameters, expected " +
+                                std::to_string(actor_.num_params()));
+  actor_.params() = params;
+}
+
+void Policy::save(const std::string& path) const {
+  BinaryWriter w;
+  const auto& sizes = actor_.sizes();
+  w.put(static_cast<std::uint32_t>(sizes.size()));
+  for (int s : sizes) w.put(static_cast<std::int32_t>(s));
+  w.put(static_cast<std::uint64_t>(actor_.num_params()));
+  w.put_array(actor_.params().data(), static_cast<std::size_t>(actor_.num_params()));
+  w.put(heads_.log_std_min);
+  w.put(heads_.log_std_max);
+  w.put(heads_.accel_scale);
+  w.put(heads_.accel_bias);
+  w.put(static_cast<std::uint8_t>(heads_.logprob_includes_scale));
+  w.put(static_cast<std::uint32_t>(normalizer_.size()));
+  w.put_array(normalizer_.low().data(), normalizer_.size());
+  w.put_array(normalizer_.high().data(), normalizer_.size());
+  w.put(static_cast<std::uint8_t>(normalizer_.enabled()));
+  write_container_atomic(path, kPolicyMagic, kFileVersion, w.bytes());
+}
+
+Policy Policy::load(const std::string& path) {
+  const std::string payload = read_container(path, kPolicyMagic, kFileVersion);
+  BinaryReader r(payload);
+  const auto layers = r.get<std::uint32_t>("actor layer count");
+  if (layers < 2 || layers > 64) throw CheckpointError(path + ": implausible actor layer count " + std::to_string(layers));
+  std::vector<int> sizes(layers);
+  for (auto& s : sizes) s = r.get<std::int32_t>("actor layer size");
+  nn::Mlp<float> actor;
+  try {
+    actor = nn::Mlp<float>(sizes);
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError(path + ": bad actor shape: " + e.what());
+  }
+  const auto count = r.get<std::uint64_t>("actor parameter count");
+  if (count != static_cast<std::uint64_t>(actor.num_params()))
+    throw CheckpointError(path + ": actor parameter count " + std::to_string(count) + " does not match its shape (" +
+                          std::to_string(actor.num_params()) + ")");
+  r.get_array(actor.params().data(), count, "actor parameters");
+  HeadConstants heads;
+  heads.log_std_min = r.get<double>("log_std_min");
+  heads.log_std_max = r.get<double>("log_std_max");
+  heads.accel_scale = r.get<double>("accel_scale");
+  heads.accel_bias = r.get<double>("accel_bias");
+  heads.logprob_includes_scale = r.get<std::uint8_t>("logprob_includes_scale") != 0;
+  const auto dim = r.get<std::uint32_t>("normalizer size");
+  if (dim != static_cast<std::uint32_t>(sizes.front()))
+    throw CheckpointError(path + ": normalizer size " + std::to_string(dim) + " does not match the actor input " +
+                          std::to_string(sizes.front()));
+  std::vector<double> low(dim), high(dim);
+  r.get_array(low.data(), dim, "state_low");
+  r.get_array(high.data(), dim, "state_high");
+  const bool enabled = r.get<std::uint8_t>("normalizer enabled") != 0;
+  if (r.remaining() != 0) throw CheckpointError(path + ": " + std::to_string(r.remaining()) + " unread payload bytes");
+  try {
+    return Policy(std::move(actor), ObsNormalizer(low, high, enabled), heads);
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError(path + ": " + e.what());
+  }
+}
+
+}  // namespace lc::agent

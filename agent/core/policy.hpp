@@ -1,0 +1,56 @@
+// A stand-alone acting policy: the actor network, the observation scaling and the head constants.
+// Used for evaluation (loaded from an exported policy file) and for acting in one thread while another
+// thread trains (PasacAgent::copy_policy_to refreshes it: one memcpy of the actor parameters).
+#pragma once
+
+#include <span>
+#include <string>
+
+#include "hybrid_policy.hpp"
+#include "nn/mlp.hpp"
+#include "obs_normalizer.hpp"
+#include "rng.hpp"
+
+namespace lc::agent {
+
+// Acts with an actor: scales raw_state, runs the actor on one column, applies the heads.
+HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>& ws, nn::Matrix<float>& input,
+                            const ObsNormalizer& normalizer, const HeadConstants& heads,
+                            std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng);
+
+class Policy {
+ public:
+  // Version of the exported policy file format.
+  static constexpr std::uint32_t kFileVersion = 1;
+
+  Policy() = default;
+  // A policy from an actor, its observation scaling and head constants.
+  Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads);
+
+  // Reads an exported policy file; throws CheckpointError saying why a file is refused.
+  static Policy load(const std::string& path);
+  // Writes the policy file atomically (magic "LCPOLICY", see README).
+  void save(const std::string& path) const;
+
+  // Action for a raw state: deterministic a_c = b + k tanh(mu), a_d = argmax (masked); else sampled with rng.
+  // Throws std::invalid_argument on a wrong state length or a non-finite state value.
+  HybridAction act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng);
+
+  // Actor network.
+  const nn::Mlp<float>& actor() const { return actor_; }
+  // Replaces the actor parameters (same shape; no allocation). Throws on a shape mismatch.
+  void set_actor_params(const nn::Vector<float>& params);
+  // Observation scaling.
+  const ObsNormalizer& normalizer() const { return normalizer_; }
+  // Head constants.
+  const HeadConstants& heads() const { return heads_; }
+
+ private:
+  nn::Mlp<float> actor_;               // s -> {mean, log-std, 2 logits}
+  ObsNormalizer normalizer_;           // raw -> scaled state
+  HeadConstants heads_;                // clamp and squash constants
+  nn::MlpWorkspace<float> ws_;         // one-column activations
+  nn::Matrix<float> input_;            // scaled state, (state_dim x 1)
+};
+
+}  // namespace lc::agent

@@ -1,0 +1,14 @@
+# Tests of the learner (no SUMO).
+add_executable(agent_core_tests
+  gradient_check_test.cpp
+  loss_value_test.cpp
+  nn_test.cpp
+  pid_lagrangian_test.cpp
+  replay_buffer_test.cpp
+  checkpoint_test.cpp)
+target_link_libraries(agent_core_tests PRIVATE agent_core GTest::gtest_main project_warnings)
+gtest_discover_tests(agent_core_tests)
+
+add_executable(agent_learning_tests learning_test.cpp)
+target_link_libraries(agent_learning_tests PRIVATE agent_core GTest::gtest_main project_warnings)
+gtest_discover_tests(agent_learning_tests PROPERTIES LABELS learning TIMEOUT 240)

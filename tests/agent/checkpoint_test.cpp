@@ -1,0 +1,246 @@
+// Checkpoints: round trip, refusal of corrupt / truncated / mismatched files, resume == straight run,
+// exported policy.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "agent_fixture.hpp"
+
+namespace lc::agent {
+namespace {
+
+using test::feed;
+using test::temp_path;
+using test::tiny_agent_config;
+
+std::unique_ptr<PasacAgent> make_agent(Algorithm algorithm) {
+  return std::make_unique<PasacAgent>(tiny_agent_config(algorithm), test::state_low(), test::state_high());
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// Every piece of learner state, bit for bit.
+void expect_same_state(const PasacAgent& a, const PasacAgent& b) {
+  const auto& x = a.learner();
+  const auto& y = b.learner();
+  EXPECT_TRUE(x.actor.params() == y.actor.params());
+  EXPECT_TRUE(x.q1.params() == y.q1.params());
+  EXPECT_TRUE(x.q2.params() == y.q2.params());
+  EXPECT_TRUE(x.qc.params() == y.qc.params());
+  EXPECT_TRUE(x.q1_target.params() == y.q1_target.params());
+  EXPECT_TRUE(x.qc_target.params() == y.qc_target.params());
+  EXPECT_TRUE(x.actor_opt.first_moment() == y.actor_opt.first_moment());
+  EXPECT_TRUE(x.q2_opt.second_moment() == y.q2_opt.second_moment());
+  EXPECT_EQ(x.actor_opt.step_count(), y.actor_opt.step_count());
+  EXPECT_EQ(a.lambda(), b.lambda());
+  EXPECT_EQ(a.pid().state().integral, b.pid().state().integral);
+  EXPECT_EQ(a.jc_window(), b.jc_window());
+  EXPECT_EQ(a.env_steps(), b.env_steps());
+  EXPECT_EQ(a.grad_steps(), b.grad_steps());
+  EXPECT_EQ(a.episodes(), b.episodes());
+  EXPECT_EQ(a.buffer().size(), b.buffer().size());
+  EXPECT_EQ(a.buffer().values(), b.buffer().values());
+}
+
+TEST(Checkpoint, RoundTripRestoresEverything) {
+  auto agent = make_agent(Algorithm::kPasacPidLag);
+  Rng data(1);
+  feed(*agent, 40, data);
+  for (int i = 0; i < 5; ++i) agent->update();
+  const std::string path = temp_path("round_trip.ckpt");
+  agent->save_checkpoint(path, true);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  auto loaded = PasacAgent::load_checkpoint(path);
+  expect_same_state(*agent, *loaded);
+  EXPECT_GT(agent->lambda(), 0.0);
+  const std::array<double, 10> s{5, 50, 5, 50, 5, 50, 5, 50, 5, 0};
+  const auto a1 = agent->act(s, true, false);
+  const auto a2 = loaded->act(s, true, false);
+  EXPECT_EQ(a1.accel_mps2, a2.accel_mps2);
+  EXPECT_EQ(a1.lane_change, a2.lane_change);
+  std::filesystem::remove(path);
+}
+
+TEST(Checkpoint, WithoutBufferIsSmallAndKeepsWeights) {
+  auto agent = make_agent(Algorithm::kPasac);
+  Rng data(1);
+  feed(*agent, 30, data);
+  agent->update();
+  const std::string with = temp_path("with.ckpt"), without = temp_path("without.ckpt");
+  agent->save_checkpoint(with, true);
+  agent->save_checkpoint(without, false);
+  EXPECT_LT(std::filesystem::file_size(without), std::filesystem::file_size(with));
+  auto loaded = PasacAgent::load_checkpoint(without);
+  EXPECT_TRUE(loaded->learner().actor.params() == agent->learner().actor.params());
+  EXPECT_EQ(loaded->buffer().size(), 0);
+  std::filesystem::remove(with);
+  std::filesystem::remove(without);
+}
+
+class CorruptFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto agent = make_agent(Algorithm::kPasacPidLag);
+    Rng data(2);
+    feed(*agent, 20, data);
+    path = temp_path("corrupt.ckpt");
+    agent->save_checkpoint(path, true);
+    bytes = read_bytes(path);
+  }
+  void TearDown() override { std::filesystem::remove(path); }
+  // Message of the CheckpointError raised by loading the current file.
+  std::string load_error() {
+    try {
+      PasacAgent::load_checkpoint(path);
+    } catch (const CheckpointError& e) {
+      return e.what();
+    }
+    return "loaded without error";
+  }
+  std::string path;
+  std::string bytes;
+};
+
+TEST_F(CorruptFile, FlippedPayloadByteFailsTheChecksum) {
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+  write_bytes(path, bytes);
+  EXPECT_NE(load_error().find("checksum"), std::string::npos) << load_error();
+}
+
+TEST_F(CorruptFile, TruncatedFileIsRefused) {
+  write_bytes(path, bytes.substr(0, bytes.size() - 100));
+  EXPECT_NE(load_error().find("truncated"), std::string::npos) << load_error();
+  write_bytes(path, bytes.substr(0, 10));
+  EXPECT_NE(load_error().find("truncated"), std::string::npos) << load_error();
+}
+
+TEST_F(CorruptFile, OtherVersionIsRefused) {
+  bytes[8] = static_cast<char>(bytes[8] + 1);
+  write_bytes(path, bytes);
+  EXPECT_NE(load_error().find("version 2"), std::string::npos) << load_error();
+}
+
+TEST_F(CorruptFile, WrongMagicIsRefused) {
+  bytes[0] = 'X';
+  write_bytes(path, bytes);
+  EXPECT_NE(load_error().find("magic"), std::string::npos) << load_error();
+}
+
+TEST_F(CorruptFile, MissingFileIsRefused) {
+  std::filesystem::remove(path);
+  EXPECT_NE(load_error().find("cannot open"), std::string::npos) << load_error();
+}
+
+TEST(Checkpoint, RestoreRefusesOtherAlgorithmAndShapes) {
+  auto pasac = make_agent(Algorithm::kPasac);
+  const std::string path = temp_path("mismatch.ckpt");
+  pasac->save_checkpoint(path, false);
+  auto pidlag = make_agent(Algorithm::kPasacPidLag);
+  try {
+    pidlag->restore_checkpoint(path);
+    ADD_FAILURE() << "restored a PASAC checkpoint into a PASAC-PIDLag agent";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("algorithm pasac does not match"), std::string::npos) << e.what();
+  }
+  PasacConfig wider = tiny_agent_config(Algorithm::kPasac);
+  wider.critic_hidden = {32, 16};
+  PasacAgent other(wider, test::state_low(), test::state_high());
+  try {
+    other.restore_checkpoint(path);
+    ADD_FAILURE() << "restored into different shapes";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("hidden layer sizes"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(make_agent(Algorithm::kPasac)->restore_checkpoint(path));
+  std::filesystem::remove(path);
+}
+
+TEST(Checkpoint, ResumeContinuesTheSameRunBitForBit) {
+  const int total = 12, before = 5;
+  auto straight = make_agent(Algorithm::kPasacPidLag);
+  auto first = make_agent(Algorithm::kPasacPidLag);
+  Rng data_a(4), data_b(4);
+  feed(*straight, 30, data_a);
+  feed(*first, 30, data_b);
+  for (int i = 0; i < total; ++i) {
+    straight->update();
+    if (i == 7) straight->record_episode_cost(2.5);
+  }
+  for (int i = 0; i < before; ++i) first->update();
+  const std::string path = temp_path("resume.ckpt");
+  first->save_checkpoint(path, true);
+  first.reset();
+  auto resumed = PasacAgent::load_checkpoint(path);
+  for (int i = before; i < total; ++i) {
+    resumed->update();
+    if (i == 7) resumed->record_episode_cost(2.5);
+  }
+  expect_same_state(*straight, *resumed);
+  // Acting draws from the restored act RNG as well.
+  const std::array<double, 10> s{5, 50, 5, 50, 5, 50, 5, 50, 5, 0};
+  EXPECT_EQ(straight->act(s, true, false).accel_mps2, resumed->act(s, true, false).accel_mps2);
+  std::filesystem::remove(path);
+}
+
+TEST(Policy, ExportedPolicyActsLikeTheAgent) {
+  auto agent = make_agent(Algorithm::kPasacPidLag);
+  Rng data(6);
+  feed(*agent, 30, data);
+  for (int i = 0; i < 3; ++i) agent->update();
+  const std::string path = temp_path("policy.bin");
+  agent->export_policy(path);
+  Policy policy = Policy::load(path);
+  Rng rng(1);
+  Rng states(8);
+  for (int i = 0; i < 20; ++i) {
+    std::array<double, 10> s{};
+    for (auto& x : s) x = states.uniform(0, 30);
+    const bool allowed = i % 2 == 0;
+    const auto a = agent->act(s, allowed, true);
+    const auto b = policy.act(s, allowed, true, rng);
+    EXPECT_EQ(a.accel_mps2, b.accel_mps2);
+    EXPECT_EQ(a.lane_change, b.lane_change);
+  }
+  // copy_policy_to follows later updates.
+  agent->update();
+  agent->copy_policy_to(policy);
+  EXPECT_TRUE(policy.actor().params() == agent->learner().actor.params());
+  // A corrupt policy file is refused.
+  std::string bytes = read_bytes(path);
+  bytes[bytes.size() - 20] = static_cast<char>(bytes[bytes.size() - 20] ^ 1);
+  write_bytes(path, bytes);
+  EXPECT_THROW(Policy::load(path), CheckpointError);
+  std::array<double, 3> short_state{};
+  EXPECT_THROW(policy.act(short_state, true, true, rng), std::invalid_argument);
+  std::filesystem::remove(path);
+}
+
+TEST(PasacAgent, RejectsBadConfigAndInput) {
+  PasacConfig bad = tiny_agent_config(Algorithm::kPasac);
+  bad.gamma = std::nan("");
+  try {
+    PasacAgent agent(bad, test::state_low(), test::state_high());
+    ADD_FAILURE() << "accepted a NaN gamma";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("gamma"), std::string::npos);
+  }
+  auto agent = make_agent(Algorithm::kPasac);
+  EXPECT_THROW(agent->update(), std::logic_error);
+  EXPECT_THROW(agent->record_episode_cost(INFINITY), std::invalid_argument);
+  std::array<double, 10> s{};
+  s[3] = NAN;
+  EXPECT_THROW(agent->act(s, true, true), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lc::agent
