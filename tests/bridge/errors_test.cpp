@@ -58,6 +58,34 @@ TEST_F(ErrorsTest, BadResetAndStepInputsAreRejectedAndTheEnvGoesOn) {
   EXPECT_EQ(r.episode_step, 1);
 }
 
+TEST_F(ErrorsTest, MissingScenarioFileIsNamed) {
+  start();
+  env->close();
+  SumoEnvConfig config;
+  config.sumo_port = sumo->port;
+  config.sumocfg_path = work_dir + "/no_such.sumocfg";
+  config.work_dir = work_dir;
+  env = std::make_unique<SumoEnvironment>(config);
+  try {
+    env->reset(params(1, 15.0));
+    FAIL() << "reset without a scenario must fail";
+  } catch (const EnvError& e) {
+    EXPECT_EQ(e.code, "sumo_error");
+    EXPECT_NE(std::string(e.what()).find("no_such.sumocfg"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(ErrorsTest, SumoQuittingOnABadLoadArgumentIsASumoError) {
+  start(false, {"--no-such-option", "1"});
+  try {
+    env->reset(params(1, 15.0));
+    FAIL() << "reset with a bad SUMO argument must fail";
+  } catch (const EnvError& e) {
+    EXPECT_EQ(e.code, "sumo_error");
+    EXPECT_NE(std::string(e.what()).find("reset"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(ErrorsTest, DeadSumoIsASumoError) {
   start();
   env->reset(params(1, 15.0));

@@ -76,6 +76,11 @@ struct SumoEnvironment::Impl {
 
 SumoEnvironment::SumoEnvironment(SumoEnvConfig config) : impl_(std::make_unique<Impl>()) {
   impl_->config = std::move(config);
+  // SUMO resolves paths against its own working directory: hand it absolute ones.
+  auto& c = impl_->config;
+  if (c.work_dir.empty()) c.work_dir = (std::filesystem::temp_directory_path() / "lc_bridge").string();
+  c.work_dir = std::filesystem::absolute(c.work_dir).string();
+  if (!c.sumocfg_path.empty()) c.sumocfg_path = std::filesystem::absolute(c.sumocfg_path).string();
 }
 
 SumoEnvironment::~SumoEnvironment() {
@@ -127,6 +132,8 @@ EnvSpec SumoEnvironment::spec() const {
 StepResult SumoEnvironment::reset(const ResetParams& params) {
   Impl& m = *impl_;
   m.active = false;
+  if (m.config.sumocfg_path.empty() || !std::filesystem::is_regular_file(m.config.sumocfg_path))
+    throw EnvError("sumo_error", "reset: scenario file '" + m.config.sumocfg_path + "' does not exist");
   if (!m.connected) throw EnvError("sumo_error", "reset: not connected to SUMO (call connect first)");
   if (!std::isfinite(params.time_limit_s) || params.time_limit_s <= 0.0)
     throw EnvError("bad_request", "reset: time_limit_s must be a finite number > 0");
@@ -138,6 +145,7 @@ StepResult SumoEnvironment::reset(const ResetParams& params) {
 
   std::error_code ec;
   std::filesystem::create_directories(m.config.work_dir, ec);
+  if (ec) throw EnvError("sumo_error", "reset: cannot create work_dir " + m.config.work_dir + ": " + ec.message());
   const std::string route_path = m.route_file();
   {
     std::ofstream out(route_path, std::ios::trunc);
@@ -156,7 +164,9 @@ StepResult SumoEnvironment::reset(const ResetParams& params) {
   traci_call("reset: loading " + m.config.sumocfg_path + " with " + route_path,
              [&] { libtraci::Simulation::load(args); });
   // Vehicles departing at 0 enter the network during the first step.
-  traci_call("reset: first simulation step", [] { libtraci::Simulation::step(); });
+  traci_call("reset: SUMO failed on the first step after loading " + m.config.sumocfg_path + " with " + route_path +
+                 " (SUMO's own output says why; it quits on a bad scenario or argument)",
+             [] { libtraci::Simulation::step(); });
   traci_call("reset: the ego was not inserted; setting it up", [&] {
     if (params.ego_driver == EgoDriver::kAgent) {
       libtraci::Vehicle::setSpeedMode(kEgoId, kAgentSpeedMode);
