@@ -88,3 +88,10 @@ lc_ensure_built() {
     "$lc_root/launch_scripts/build.sh" >&2
   fi
 }
+
+# lc_free_port: prints a TCP port nobody listens on (checked with ss; random start in 20000-29999).
+lc_free_port() {
+  local port=$((20000 + RANDOM % 10000))
+  while lc_port_in_use "$port"; do port=$((port + 1)); done
+  echo "$port"
+}
