@@ -32,6 +32,17 @@ void EvalAccumulator::add_step(const StepResult& r) {
   }
 }
 
+void EvalAccumulator::merge(const EvalAccumulator& o) {
+  episodes_ += o.episodes_;
+  collided_episodes_ += o.collided_episodes_;
+  steps_ += o.steps_;
+  lane_changes_ += o.lane_changes_;
+  reward_sum_ += o.reward_sum_;
+  accel_sum_mps2_ += o.accel_sum_mps2_;
+  speed_sum_mps_ += o.speed_sum_mps_;
+  jerk_sum_mps3_ += o.jerk_sum_mps3_;
+}
+
 EvalRow EvalAccumulator::row() const {
   EvalRow out = base_;
   out.episodes = episodes_;

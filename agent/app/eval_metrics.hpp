@@ -31,6 +31,8 @@ class EvalAccumulator {
   void begin_episode(const StepResult& reset_result);
   // Adds one step; the episode ends when the step is terminated or truncated.
   void add_step(const StepResult& step_result);
+  // Adds another accumulator's episodes and steps (same density and controller; episodes run elsewhere).
+  void merge(const EvalAccumulator& other);
   // The metrics so far (episodes counts finished episodes only; steps of an unfinished one count too).
   EvalRow row() const;
 

@@ -1,0 +1,10 @@
+# The agent program: train, eval, export (on agent_core and the bridge client in lc_common).
+find_package(toml11 REQUIRED)
+find_package(CLI11 REQUIRED)
+add_library(agent_app STATIC train_config.cpp run_files.cpp eval_metrics.cpp trainer.cpp evaluator.cpp)
+target_include_directories(agent_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(agent_app PUBLIC agent_core lc_common toml11::toml11 spdlog::spdlog Threads::Threads
+                      PRIVATE project_warnings)
+add_executable(agent main.cpp)
+target_link_libraries(agent PRIVATE agent_app CLI11::CLI11 project_warnings)
+set_target_properties(agent PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,0 +1,252 @@
+#include "evaluator.hpp"
+
+#include <signal.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "env_client.hpp"
+#include "eval_metrics.hpp"
+#include "policy.hpp"
+
+namespace lc::app {
+
+const std::vector<std::string> kEvalColumns = {"density",    "controller", "episodes", "avg_reward", "collision_rate",
+                                               "avg_accel",  "avg_speed",  "avg_jerk", "lane_changes"};
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::atomic<bool> g_eval_stop{false};
+extern "C" void on_eval_signal(int) { g_eval_stop = true; }
+
+const std::vector<std::string> kTraceColumns = {
+    "episode", "seed", "step", "sim_time_s", "v_F1", "d_F1", "v_R1", "d_R1", "v_F0", "d_F0", "v_R0", "d_R0",
+    "v_ego", "a_ego", "accel_commanded_mps2", "lane_change_commanded", "lane_change_executed", "ego_lane",
+    "ego_pos_m", "reward", "cost", "ttc_leader_s", "ttc_follower_s", "collided"};
+
+const std::vector<std::string> kEpisodeColumns = {"density", "controller", "episode", "seed", "steps", "return",
+                                                  "cost", "collided", "truncated", "lane_changes",
+                                                  "avg_speed_mps", "avg_jerk_mps3"};
+
+// The paper's Table rows (SPEC section 5), for eval.md.
+struct PaperRow {
+  double density;
+  const char* controller;
+  const char* values;  // avg reward | collision rate | accel | speed | jerk | lane changes
+};
+const PaperRow kPaperRows[] = {
+    {15, "pasac_pidlag", "0.0053 | 0% | 0.078 | 14.36 | 0.315 | 137"},
+    {15, "pasac", "-0.1024 | 1% | 0.073 | 14.04 | 0.415 | 146"},
+    {10, "pasac_pidlag", "0.0546 | 0% | 0.082 | 14.51 | 0.290 | 82"},
+    {10, "pasac", "-0.0226 | 0% | 0.076 | 14.06 | 0.329 | 78"},
+    {18, "pasac_pidlag", "-0.856 | 0.75% | 0.07 | 14.17 | 0.290 (sic) | 226"},
+    {18, "pasac", "-2.999 | 2.5% | 0.068 | 13.98 | 0.329 (sic) | 164"},
+};
+
+std::string b01(bool x) { return x ? "1" : "0"; }
+
+// What one bridge thread produces for one (density, controller).
+struct ThreadResult {
+  std::unique_ptr<EvalAccumulator> metrics;
+  std::map<std::int64_t, std::vector<std::string>> episode_rows;           // by episode
+  std::map<std::int64_t, std::vector<std::vector<std::string>>> traces;    // by episode
+};
+
+class Evaluator {
+ public:
+  Evaluator(const TrainConfig& config, const EvalOptions& options) : config_(config), options_(options) {}
+
+  int run() {
+    fs::create_directories(fs::path(options_.out_dir) / "traces");
+    connect();
+    CsvTable eval_csv((fs::path(options_.out_dir) / "eval.csv").string(), kEvalColumns);
+    CsvTable episodes_csv((fs::path(options_.out_dir) / "eval_episodes.csv").string(), kEpisodeColumns);
+    std::vector<EvalRow> rows;
+    const auto start = std::chrono::steady_clock::now();
+    for (double density : config_.eval.densities) {
+      for (const auto& controller : options_.controllers) {
+        if (g_eval_stop) break;
+        const EvalRow row = run_cell(density, controller, episodes_csv);
+        rows.push_back(row);
+        eval_csv.write_row({csv_number(row.density_veh_per_km), row.controller, std::to_string(row.episodes),
+                            csv_number(row.avg_reward), csv_number(row.collision_rate),
+                            csv_number(row.avg_accel_mps2), csv_number(row.avg_speed_mps),
+                            csv_number(row.avg_jerk_mps3), std::to_string(row.lane_changes)});
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        spdlog::info("density {} {}: {} episodes, {} steps, avg reward {:.4f}, collisions {:.2f}%, speed {:.2f} m/s, "
+                     "jerk {:.3f} m/s^3, lane changes {} ({:.0f} s so far)",
+                     row.density_veh_per_km, row.controller, row.episodes, row.steps, row.avg_reward,
+                     100.0 * row.collision_rate, row.avg_speed_mps, row.avg_jerk_mps3, row.lane_changes, wall);
+      }
+    }
+    write_markdown(rows);
+    for (auto& c : clients_) c->close();
+    return g_eval_stop ? 130 : 0;
+  }
+
+ private:
+  void connect() {
+    if (options_.bridges.empty()) throw std::invalid_argument("no --bridge given");
+    if (options_.controllers.empty()) throw std::invalid_argument("no controller given (--policy or --sumo-driver)");
+    for (const auto& b : options_.bridges) {
+      auto c = std::make_unique<EnvClient>();
+      c->connect(b.host, b.port);
+      c->hello("agent-eval");
+      clients_.push_back(std::move(c));
+    }
+    // Refuse unreadable policy files before any episode runs.
+    for (const auto& c : options_.controllers)
+      if (!c.policy_path.empty()) agent::Policy::load(c.policy_path);
+  }
+
+  EvalRow run_cell(double density, const EvalController& controller, CsvTable& episodes_csv) {
+    const std::size_t n = clients_.size();
+    std::vector<ThreadResult> results(n);
+    std::vector<std::exception_ptr> errors(n);
+    std::vector<std::thread> threads;
+    for (std::size_t k = 0; k < n; ++k) {
+      results[k].metrics = std::make_unique<EvalAccumulator>(density, controller.label);
+      threads.emplace_back([&, k] {
+        try {
+          run_episodes(*clients_[k], density, controller, k, n, results[k]);
+        } catch (...) {
+          errors[k] = std::current_exception();
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+    for (auto& e : errors)
+      if (e) std::rethrow_exception(e);
+    EvalAccumulator total(density, controller.label);
+    std::map<std::int64_t, std::vector<std::string>> episode_rows;
+    std::map<std::int64_t, std::vector<std::vector<std::string>>> traces;
+    for (auto& r : results) {
+      total.merge(*r.metrics);
+      episode_rows.merge(r.episode_rows);
+      traces.merge(r.traces);
+    }
+    for (const auto& [_, row] : episode_rows) episodes_csv.write_row(row);
+    char name[128];
+    std::snprintf(name, sizeof(name), "traces/%s_d%g.csv", controller.label.c_str(), density);
+    const fs::path trace_path = fs::path(options_.out_dir) / name;
+    fs::remove(trace_path);
+    CsvTable trace_csv(trace_path.string(), kTraceColumns);
+    for (const auto& [_, rows] : traces)
+      for (const auto& row : rows) trace_csv.write_row(row);
+    return total.row();
+  }
+
+  // Episodes first, first + stride, ... on one bridge.
+  void run_episodes(EnvClient& client, double density, const EvalController& controller, std::size_t first,
+                    std::size_t stride, ThreadResult& out) {
+    std::optional<agent::Policy> policy;
+    if (!controller.policy_path.empty()) policy = agent::Policy::load(controller.policy_path);
+    agent::Rng unused_rng(0);  // deterministic acting draws nothing
+    for (auto j = static_cast<std::int64_t>(first); j < config_.eval.episodes && !g_eval_stop;
+         j += static_cast<std::int64_t>(stride)) {
+      ResetParams params;
+      params.seed = config_.eval.seed_base + static_cast<std::uint64_t>(j);
+      params.density_veh_per_km = density;
+      params.density_per_lane = config_.env.density_per_lane;
+      params.time_limit_s = config_.env.time_limit_s;
+      params.ego_driver = policy ? EgoDriver::kAgent : EgoDriver::kSumo;
+      StepResult obs = client.reset(params);
+      out.metrics->begin_episode(obs);
+      const bool keep_trace = j < config_.eval.trace_episodes;
+      double ret = 0, cost = 0, speed_sum = 0, jerk_sum = 0, prev_accel = obs.state[kAEgo];
+      std::int64_t steps = 0, lane_changes = 0;
+      bool collided = false;
+      while (true) {
+        Action action;
+        if (policy) {
+          const agent::HybridAction a = policy->act(obs.state, obs.lane_change_allowed, true, unused_rng);
+          action = {a.accel_mps2, a.lane_change};
+        }
+        const StepResult r = client.step(action);
+        out.metrics->add_step(r);
+        ++steps;
+        ret += r.reward;
+        cost += r.cost;
+        speed_sum += r.ego_speed_mps;
+        jerk_sum += std::abs(r.accel_executed_mps2 - prev_accel) / kStepLengthS;
+        prev_accel = r.accel_executed_mps2;
+        lane_changes += r.lane_change_executed ? 1 : 0;
+        collided = collided || r.collided;
+        if (keep_trace) {
+          std::vector<std::string> row = {std::to_string(j), std::to_string(params.seed), std::to_string(r.episode_step),
+                                          csv_number(r.sim_time_s)};
+          for (double x : r.state) row.push_back(csv_number(x));
+          row.insert(row.end(), {csv_number(r.accel_commanded_mps2), std::to_string(r.lane_change_commanded),
+                                 b01(r.lane_change_executed), std::to_string(r.ego_lane), csv_number(r.ego_pos_m),
+                                 csv_number(r.reward), csv_number(r.cost), csv_number(r.ttc_leader_s),
+                                 csv_number(r.ttc_follower_s), b01(r.collided)});
+          out.traces[j].push_back(std::move(row));
+        }
+        if (r.terminated || r.truncated) {
+          out.episode_rows[j] = {csv_number(density), controller.label, std::to_string(j), std::to_string(params.seed),
+                                 std::to_string(steps), csv_number(ret), csv_number(cost), b01(collided),
+                                 b01(r.truncated), std::to_string(lane_changes),
+                                 csv_number(speed_sum / static_cast<double>(steps)),
+                                 csv_number(jerk_sum / static_cast<double>(steps))};
+          break;
+        }
+        obs = r;
+      }
+    }
+  }
+
+  void write_markdown(const std::vector<EvalRow>& rows) const {
+    std::ostringstream md;
+    md << "| density (veh/km) | controller | source | episodes | avg reward | collision rate | avg accel (m/s^2) "
+          "| avg speed (m/s) | avg jerk (m/s^3) | lane changes |\n";
+    md << "|---|---|---|---|---|---|---|---|---|---|\n";
+    char buf[512];
+    for (const auto& r : rows) {
+      std::snprintf(buf, sizeof(buf), "| %g | %s | ours | %lld | %.4f | %.2f%% | %.3f | %.2f | %.3f | %lld |\n",
+                    r.density_veh_per_km, r.controller.c_str(), static_cast<long long>(r.episodes), r.avg_reward,
+                    100.0 * r.collision_rate, r.avg_accel_mps2, r.avg_speed_mps, r.avg_jerk_mps3,
+                    static_cast<long long>(r.lane_changes));
+      md << buf;
+      for (const auto& p : kPaperRows)
+        if (p.density == r.density_veh_per_km && r.controller == p.controller)
+          md << "| " << p.density << " | " << p.controller << " | paper | 400 | " << p.values << " |\n";
+    }
+    std::ofstream out(fs::path(options_.out_dir) / "eval.md", std::ios::trunc);
+    out << md.str();
+  }
+
+  TrainConfig config_;
+  EvalOptions options_;
+  std::vector<std::unique_ptr<EnvClient>> clients_;
+};
+
+}  // namespace
+
+int evaluate(const TrainConfig& config, const EvalOptions& options) {
+  ::signal(SIGPIPE, SIG_IGN);
+  g_eval_stop = false;
+  struct sigaction sa {};
+  sa.sa_handler = on_eval_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  Evaluator evaluator(config, options);
+  return evaluator.run();
+}
+
+}  // namespace lc::app

@@ -1,0 +1,138 @@
+// The agent program: `agent train`, `agent eval`, `agent export`, `agent print-config`.
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+
+#include <spdlog/spdlog.h>
+
+#include "evaluator.hpp"
+#include "pasac_agent.hpp"
+#include "trainer.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace lc::app;
+
+std::vector<BridgeAddress> parse_bridges(const std::vector<std::string>& texts) {
+  std::vector<BridgeAddress> out;
+  for (const auto& t : texts) out.push_back(parse_bridge_address(t));
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"agent: PASAC / PASAC-PIDLag for safe lane changes, over traci_bridge"};
+  app.require_subcommand(1);
+
+  // --- train ---
+  auto* train_cmd = app.add_subcommand("train", "train against one or more bridges, writing runs/<name>/");
+  std::string config_path;           // TOML config (configs/pasac_pidlag.toml); empty: built-in defaults
+  std::vector<std::string> sets;     // section.key=value overrides
+  std::vector<std::string> bridges{"127.0.0.1:9100"};  // bridge addresses
+  std::string runs_dir = "runs";     // parent of run folders
+  std::string run_name;              // run folder name (default <algorithm>_s<seed>)
+  std::string resume_dir;            // run folder to continue
+  std::string algorithm;             // shortcut for --set agent.algorithm=...
+  long long seed = -1;               // shortcut for --set train.seed=...
+  long long total_steps = -1;        // shortcut for --set train.total_steps=...
+  train_cmd->add_option("--config", config_path, "TOML config file (keys: configs/README.md)");
+  train_cmd->add_option("--set", sets, "override a key, e.g. --set pid.pid_form=incremental (repeatable)");
+  train_cmd->add_option("--bridge", bridges, "bridge host:port (repeatable; default 127.0.0.1:9100)");
+  train_cmd->add_option("--runs-dir", runs_dir, "where run folders go (default runs)");
+  train_cmd->add_option("--run-name", run_name, "run folder name (default <algorithm>_s<seed>)");
+  train_cmd->add_option("--resume", resume_dir, "continue the run in this folder from its latest checkpoint");
+  train_cmd->add_option("--algorithm", algorithm, "pasac or pasac_pidlag");
+  train_cmd->add_option("--seed", seed, "run seed");
+  train_cmd->add_option("--total-steps", total_steps, "environment steps");
+
+  // --- eval ---
+  auto* eval_cmd = app.add_subcommand("eval", "evaluate policies and SUMO's own driver; writes eval.csv and eval.md");
+  std::vector<std::string> policies;  // LABEL=policy file
+  bool sumo_driver = false;           // add SUMO's own driver as controller "sumo"
+  std::string out_dir = "results";    // output folder
+  std::vector<std::string> eval_bridges{"127.0.0.1:9100"};
+  std::string eval_config_path;
+  std::vector<std::string> eval_sets;
+  long long episodes = -1;
+  std::vector<double> densities;
+  eval_cmd->add_option("--policy", policies, "LABEL=PATH of an exported policy, e.g. pasac_pidlag=results/policies/pasac_pidlag.lcp (repeatable)");
+  eval_cmd->add_flag("--sumo-driver", sumo_driver, "also evaluate SUMO's own driver (controller 'sumo')");
+  eval_cmd->add_option("--bridge", eval_bridges, "bridge host:port (repeatable; episodes are shared out)");
+  eval_cmd->add_option("--out", out_dir, "output folder (default results)");
+  eval_cmd->add_option("--config", eval_config_path, "TOML config ([eval] and [env] keys are used)");
+  eval_cmd->add_option("--set", eval_sets, "override a key, e.g. --set eval.trace_episodes=5");
+  eval_cmd->add_option("--episodes", episodes, "episodes per density and controller (default 400)");
+  eval_cmd->add_option("--densities", densities, "densities, veh/km (default 10 15 18)")->delimiter(',');
+
+  // --- export ---
+  auto* export_cmd = app.add_subcommand("export", "write the actor of a checkpoint as a policy file");
+  std::string checkpoint_path, policy_out;
+  export_cmd->add_option("--checkpoint", checkpoint_path, "checkpoint file")->required();
+  export_cmd->add_option("--out", policy_out, "policy file to write")->required();
+
+  // --- print-config ---
+  auto* print_cmd = app.add_subcommand("print-config", "print the default config (every key documented)");
+  std::string print_algorithm = "pasac_pidlag";
+  print_cmd->add_option("--algorithm", print_algorithm, "pasac or pasac_pidlag");
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*print_cmd) {
+      std::cout << to_toml(default_config(print_algorithm));
+      return 0;
+    }
+    if (*export_cmd) {
+      auto agent = lc::agent::PasacAgent::load_checkpoint(checkpoint_path);
+      agent->export_policy(policy_out);
+      std::cout << "exported " << checkpoint_path << " -> " << policy_out << "\n";
+      return 0;
+    }
+    if (*train_cmd) {
+      TrainOptions options;
+      options.bridges = parse_bridges(bridges);
+      if (!resume_dir.empty()) {
+        options.resume = true;
+        options.run_dir = resume_dir;
+        if (config_path.empty()) config_path = (fs::path(resume_dir) / "config.toml").string();
+      }
+      if (!algorithm.empty()) sets.insert(sets.begin(), "agent.algorithm=" + algorithm);
+      if (seed >= 0) sets.push_back("train.seed=" + std::to_string(seed));
+      if (total_steps >= 0) sets.push_back("train.total_steps=" + std::to_string(total_steps));
+      TrainConfig config = load_config(config_path, sets);
+      if (options.run_dir.empty()) {
+        if (run_name.empty())
+          run_name = lc::agent::algorithm_name(config.agent.algorithm) + "_s" + std::to_string(config.train.seed);
+        options.run_dir = (fs::path(runs_dir) / run_name).string();
+        if (fs::exists(fs::path(options.run_dir) / kLatestCheckpoint))
+          throw std::invalid_argument("run folder " + options.run_dir +
+                                      " already holds a run: use --resume " + options.run_dir + " or another --run-name");
+      }
+      return train(config, options);
+    }
+    if (*eval_cmd) {
+      if (episodes > 0) eval_sets.push_back("eval.episodes=" + std::to_string(episodes));
+      TrainConfig config = load_config(eval_config_path, eval_sets);
+      if (!densities.empty()) config.eval.densities = densities;
+      validate(config);
+      EvalOptions options;
+      options.bridges = parse_bridges(eval_bridges);
+      options.out_dir = out_dir;
+      for (const auto& p : policies) {
+        const auto eq = p.find('=');
+        if (eq == std::string::npos || eq == 0 || eq + 1 == p.size())
+          throw std::invalid_argument("--policy '" + p + "': expected LABEL=PATH");
+        options.controllers.push_back({p.substr(0, eq), p.substr(eq + 1)});
+      }
+      if (sumo_driver) options.controllers.push_back({"sumo", ""});
+      return evaluate(config, options);
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,68 @@
+#include "run_files.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace lc::app {
+
+namespace {
+std::string join(const std::vector<std::string>& items) {
+  std::string s;
+  for (std::size_t i = 0; i < items.size(); ++i) s += (i ? "," : "") + items[i];
+  return s;
+}
+}  // namespace
+
+CsvTable::CsvTable(const std::string& path, std::vector<std::string> columns)
+    : path_(path), columns_(std::move(columns)) {
+  const std::string header = join(columns_);
+  bool append = false;
+  if (std::filesystem::exists(path_) && std::filesystem::file_size(path_) > 0) {
+    std::ifstream in(path_);
+    std::string first;
+    std::getline(in, first);
+    if (first != header)
+      throw std::runtime_error(path_ + ": existing file has a different header; refusing to append");
+    append = true;
+  }
+  out_.open(path_, append ? std::ios::app : std::ios::trunc);
+  if (!out_) throw std::runtime_error("cannot open " + path_ + " for writing");
+  if (!append) out_ << header << "\n" << std::flush;
+}
+
+void CsvTable::write_row(const std::vector<std::string>& values) {
+  if (values.size() != columns_.size())
+    throw std::logic_error(path_ + ": row has " + std::to_string(values.size()) + " values for " +
+                           std::to_string(columns_.size()) + " columns");
+  out_ << join(values) << "\n" << std::flush;
+}
+
+std::string csv_number(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  if (std::floor(x) == x && std::abs(x) < 1e15) return std::to_string(static_cast<long long>(x));
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6g", x);
+  return buf;
+}
+
+BridgeAddress parse_bridge_address(const std::string& text) {
+  BridgeAddress a;
+  const auto colon = text.rfind(':');
+  const std::string port_text = colon == std::string::npos ? text : text.substr(colon + 1);
+  a.host = colon == std::string::npos ? "127.0.0.1" : text.substr(0, colon);
+  try {
+    std::size_t used = 0;
+    a.port = std::stoi(port_text, &used);
+    if (used != port_text.size()) throw std::invalid_argument("trailing characters");
+  } catch (const std::exception&) {
+    throw std::invalid_argument("bridge address '" + text + "': expected host:port");
+  }
+  if (a.port <= 0 || a.port > 65535 || a.host.empty())
+    throw std::invalid_argument("bridge address '" + text + "': port must be in 1..65535 and host non-empty");
+  return a;
+}
+
+}  // namespace lc::app

@@ -1,0 +1,291 @@
+#include "train_config.hpp"
+
+#include <cmath>
+#include <functional>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <toml.hpp>
+
+namespace lc::app {
+namespace {
+
+using agent::Algorithm;
+
+// One config key: where it lives, what it means, how to read and write it.
+struct Field {
+  std::string section;  // TOML table
+  std::string key;      // key in the table
+  std::string doc;      // meaning, unit and default
+  std::function<void(TrainConfig&, const toml::value&)> read;  // throws std::exception on a bad value
+  std::function<std::string(const TrainConfig&)> write;        // TOML literal
+};
+
+std::string fmt_double(double x) {
+  // Shortest of 15 or 17 significant digits that reads back as x.
+  std::ostringstream s;
+  s << std::setprecision(15) << x;
+  if (std::stod(s.str()) != x) {
+    s.str("");
+    s << std::setprecision(std::numeric_limits<double>::max_digits10) << x;
+  }
+  std::string out = s.str();
+  if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+  return out;
+}
+
+double as_number(const toml::value& v) {
+  if (v.is_integer()) return static_cast<double>(v.as_integer());
+  if (v.is_floating()) return v.as_floating();
+  throw std::invalid_argument("expected a number");
+}
+
+std::int64_t as_int(const toml::value& v) {
+  if (v.is_integer()) return v.as_integer();
+  if (v.is_floating() && std::floor(v.as_floating()) == v.as_floating() && std::abs(v.as_floating()) < 9e18)
+    return static_cast<std::int64_t>(v.as_floating());
+  throw std::invalid_argument("expected an integer");
+}
+
+bool as_bool(const toml::value& v) {
+  if (!v.is_boolean()) throw std::invalid_argument("expected true or false");
+  return v.as_boolean();
+}
+
+std::string as_string(const toml::value& v) {
+  if (!v.is_string()) throw std::invalid_argument("expected a string");
+  return v.as_string().str;
+}
+
+// Field builders for the common types; `get` returns a reference to the member.
+template <class Get>
+Field number(std::string section, std::string key, std::string doc, Get get) {
+  return {std::move(section), std::move(key), std::move(doc),
+          [get](TrainConfig& c, const toml::value& v) { get(c) = as_number(v); },
+          [get](const TrainConfig& c) { return fmt_double(get(const_cast<TrainConfig&>(c))); }};
+}
+template <class Get>
+Field integer(std::string section, std::string key, std::string doc, Get get) {
+  return {std::move(section), std::move(key), std::move(doc),
+          [get](TrainConfig& c, const toml::value& v) {
+            const std::int64_t x = as_int(v);
+            using T = std::remove_reference_t<decltype(get(c))>;
+            if (std::is_unsigned_v<T> && x < 0) throw std::invalid_argument("expected a non-negative integer");
+            get(c) = static_cast<T>(x);
+          },
+          [get](const TrainConfig& c) { return std::to_string(get(const_cast<TrainConfig&>(c))); }};
+}
+template <class Get>
+Field boolean(std::string section, std::string key, std::string doc, Get get) {
+  return {std::move(section), std::move(key), std::move(doc),
+          [get](TrainConfig& c, const toml::value& v) { get(c) = as_bool(v); },
+          [get](const TrainConfig& c) { return std::string(get(const_cast<TrainConfig&>(c)) ? "true" : "false"); }};
+}
+template <class Get>
+Field int_list(std::string section, std::string key, std::string doc, Get get) {
+  return {std::move(section), std::move(key), std::move(doc),
+          [get](TrainConfig& c, const toml::value& v) {
+            if (!v.is_array()) throw std::invalid_argument("expected an array of integers");
+            std::vector<int> out;
+            for (const auto& x : v.as_array()) out.push_back(static_cast<int>(as_int(x)));
+            get(c) = out;
+          },
+          [get](const TrainConfig& c) {
+            std::string s = "[";
+            for (int x : get(const_cast<TrainConfig&>(c))) s += (s.size() > 1 ? ", " : "") + std::to_string(x);
+            return s + "]";
+          }};
+}
+
+// Every key of the config, in file order.
+const std::vector<Field>& fields() {
+  static const std::vector<Field> all = [] {
+    std::vector<Field> f;
+    f.push_back({"agent", "algorithm", "\"pasac_pidlag\" or \"pasac\" (decides the defaults of every other key)",
+                 [](TrainConfig& c, const toml::value& v) { c.agent.algorithm = agent::parse_algorithm(as_string(v)); },
+                 [](const TrainConfig& c) { return "\"" + agent::algorithm_name(c.agent.algorithm) + "\""; }});
+    f.push_back(number("agent", "gamma", "discount factor per 0.1 s step (0.99)", [](TrainConfig& c) -> double& { return c.agent.gamma; }));
+    f.push_back(number("agent", "alpha", "fixed entropy temperature (0.2)", [](TrainConfig& c) -> double& { return c.agent.alpha; }));
+    f.push_back(number("agent", "actor_lr", "Adam learning rate of the actor (1e-4)", [](TrainConfig& c) -> double& { return c.agent.actor_lr; }));
+    f.push_back(number("agent", "critic_lr", "Adam learning rate of the critics (3e-4)", [](TrainConfig& c) -> double& { return c.agent.critic_lr; }));
+    f.push_back(integer("agent", "batch_size", "transitions per gradient step (256)", [](TrainConfig& c) -> int& { return c.agent.batch_size; }));
+    f.push_back(integer("agent", "buffer_capacity", "replay buffer size, transitions (1000000)", [](TrainConfig& c) -> std::int64_t& { return c.agent.buffer_capacity; }));
+    f.push_back(integer("agent", "learning_starts", "env steps with uniform random actions before learning (10000)", [](TrainConfig& c) -> std::int64_t& { return c.agent.learning_starts; }));
+    f.push_back(number("agent", "tau", "Polyak factor of the target critics (0.005)", [](TrainConfig& c) -> double& { return c.agent.tau; }));
+    f.push_back(int_list("agent", "actor_hidden", "actor hidden layer widths, ReLU ([256, 256])", [](TrainConfig& c) -> std::vector<int>& { return c.agent.actor_hidden; }));
+    f.push_back(int_list("agent", "critic_hidden", "critic hidden layer widths, ReLU ([256, 256])", [](TrainConfig& c) -> std::vector<int>& { return c.agent.critic_hidden; }));
+    f.push_back(number("agent", "log_std_min", "lower clamp of the log-std head (-20)", [](TrainConfig& c) -> double& { return c.agent.log_std_min; }));
+    f.push_back(number("agent", "log_std_max", "upper clamp of the log-std head (2)", [](TrainConfig& c) -> double& { return c.agent.log_std_max; }));
+    f.push_back(boolean("agent", "normalize_observations", "scale states from the env spec's bounds to [-1, 1] (true)", [](TrainConfig& c) -> bool& { return c.agent.normalize_observations; }));
+    f.push_back(boolean("agent", "critic_action_scaled", "critics see (a_c - b) / k in [-1, 1] instead of m/s^2 (true)", [](TrainConfig& c) -> bool& { return c.agent.critic_action_scaled; }));
+    f.push_back(boolean("agent", "logprob_includes_scale", "log pi_c includes -log k, the density of a_c in m/s^2 (true)", [](TrainConfig& c) -> bool& { return c.agent.logprob_includes_scale; }));
+    f.push_back(integer("agent", "jc_window_episodes", "Jc = mean cost of this many last finished episodes (10)", [](TrainConfig& c) -> int& { return c.agent.jc_window_episodes; }));
+    f.push_back(number("pid", "kp", "proportional gain (2e-6)", [](TrainConfig& c) -> double& { return c.agent.pid.kp; }));
+    f.push_back(number("pid", "ki", "integral gain (2e-7)", [](TrainConfig& c) -> double& { return c.agent.pid.ki; }));
+    f.push_back(number("pid", "kd", "derivative gain (1e-7)", [](TrainConfig& c) -> double& { return c.agent.pid.kd; }));
+    f.push_back(number("pid", "cost_limit", "d: allowed mean episode cost, undiscounted (0)", [](TrainConfig& c) -> double& { return c.agent.pid.cost_limit; }));
+    f.push_back(number("pid", "lambda_init", "lambda before the first update (0.001)", [](TrainConfig& c) -> double& { return c.agent.pid.lambda_init; }));
+    f.push_back({"pid", "pid_form", "\"positional\" (Stooke et al., OmniSafe) or \"incremental\" (the paper's pseudocode)",
+                 [](TrainConfig& c, const toml::value& v) { c.agent.pid.form = agent::parse_pid_form(as_string(v)); },
+                 [](const TrainConfig& c) { return "\"" + agent::pid_form_name(c.agent.pid.form) + "\""; }});
+    f.push_back(number("env", "density_veh_per_km", "training traffic density, veh/km (15)", [](TrainConfig& c) -> double& { return c.env.density_veh_per_km; }));
+    f.push_back(boolean("env", "density_per_lane", "density counts vehicles per lane; false: both lanes together (true)", [](TrainConfig& c) -> bool& { return c.env.density_per_lane; }));
+    f.push_back(number("env", "time_limit_s", "episode truncated after this much sim time, s (200)", [](TrainConfig& c) -> double& { return c.env.time_limit_s; }));
+    f.push_back({"env", "reward_collision", "r_collision in the training reward: \"auto\" (PASAC yes, PASAC-PIDLag no), \"include\", \"exclude\"",
+                 [](TrainConfig& c, const toml::value& v) {
+                   const std::string s = as_string(v);
+                   if (s != "auto" && s != "include" && s != "exclude")
+                     throw std::invalid_argument("expected \"auto\", \"include\" or \"exclude\", got \"" + s + "\"");
+                   c.env.reward_collision = s;
+                 },
+                 [](const TrainConfig& c) { return "\"" + c.env.reward_collision + "\""; }});
+    f.push_back(integer("train", "total_steps", "environment steps to train for (400000)", [](TrainConfig& c) -> std::int64_t& { return c.train.total_steps; }));
+    f.push_back(integer("train", "seed", "run seed: networks, noise, replay sampling and episode seeds (1)", [](TrainConfig& c) -> std::uint64_t& { return c.train.seed; }));
+    f.push_back(number("train", "updates_per_step", "gradient steps per environment step after learning_starts (1)", [](TrainConfig& c) -> double& { return c.train.updates_per_step; }));
+    f.push_back(integer("train", "log_every_steps", "a progress.csv row and progress line every this many env steps (1000)", [](TrainConfig& c) -> std::int64_t& { return c.train.log_every_steps; }));
+    f.push_back(integer("train", "checkpoint_every_steps", "a checkpoint every this many env steps; 0: only at the end (50000)", [](TrainConfig& c) -> std::int64_t& { return c.train.checkpoint_every_steps; }));
+    f.push_back(boolean("train", "checkpoint_buffer", "checkpoints include the replay buffer, so a resume is exact (false)", [](TrainConfig& c) -> bool& { return c.train.checkpoint_buffer; }));
+    f.push_back(boolean("train", "overlap", "step the environments while the gradient step runs, on two threads (true)", [](TrainConfig& c) -> bool& { return c.train.overlap; }));
+    f.push_back(integer("eval", "episodes", "evaluation episodes per density and controller (400)", [](TrainConfig& c) -> std::int64_t& { return c.eval.episodes; }));
+    f.push_back({"eval", "densities", "densities to evaluate, veh/km ([10, 15, 18])",
+                 [](TrainConfig& c, const toml::value& v) {
+                   if (!v.is_array()) throw std::invalid_argument("expected an array of numbers");
+                   c.eval.densities.clear();
+                   for (const auto& x : v.as_array()) c.eval.densities.push_back(as_number(x));
+                 },
+                 [](const TrainConfig& c) {
+                   std::string s = "[";
+                   for (double d : c.eval.densities) s += (s.size() > 1 ? ", " : "") + fmt_double(d);
+                   return s + "]";
+                 }});
+    f.push_back(integer("eval", "seed_base", "evaluation episode j uses env seed seed_base + j (1000000000000)", [](TrainConfig& c) -> std::uint64_t& { return c.eval.seed_base; }));
+    f.push_back(integer("eval", "trace_episodes", "per-step traces written for the first this many episodes (20)", [](TrainConfig& c) -> std::int64_t& { return c.eval.trace_episodes; }));
+    return f;
+  }();
+  return all;
+}
+
+const Field* find_field(const std::string& section, const std::string& key) {
+  for (const auto& f : fields())
+    if (f.section == section && f.key == key) return &f;
+  return nullptr;
+}
+
+void read_field(TrainConfig& c, const Field& f, const toml::value& v, const std::string& where) {
+  try {
+    f.read(c, v);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(where + ": " + f.section + "." + f.key + ": " + e.what());
+  }
+}
+
+// Reads every key of a parsed document into c; unknown tables or keys are errors.
+void read_document(TrainConfig& c, const toml::value& doc, const std::string& where) {
+  if (!doc.is_table()) throw std::invalid_argument(where + ": not a TOML table");
+  // The algorithm first: it decides the defaults the rest overrides.
+  for (const auto& [section, table] : doc.as_table()) {
+    if (!table.is_table()) throw std::invalid_argument(where + ": top-level key '" + section + "' is not a [section]");
+    for (const auto& [key, value] : table.as_table()) {
+      const Field* f = find_field(section, key);
+      if (!f) throw std::invalid_argument(where + ": unknown key " + section + "." + key);
+      read_field(c, *f, value, where);
+    }
+  }
+}
+
+}  // namespace
+
+TrainConfig default_config(const std::string& algorithm) {
+  TrainConfig c;
+  c.agent.algorithm = agent::parse_algorithm(algorithm);
+  return c;
+}
+
+void apply_overrides(TrainConfig& config, const std::vector<std::string>& overrides) {
+  for (const auto& item : overrides) {
+    const auto eq = item.find('=');
+    const auto dot = item.find('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+      throw std::invalid_argument("override '" + item + "': expected section.key=value");
+    const std::string section = item.substr(0, dot);
+    const std::string key = item.substr(dot + 1, eq - dot - 1);
+    const Field* f = find_field(section, key);
+    if (!f) throw std::invalid_argument("override '" + item + "': unknown key " + section + "." + key);
+    std::string literal = item.substr(eq + 1);
+    // Bare words (pasac, positional) are taken as strings.
+    std::istringstream text("v = " + literal);
+    toml::value doc;
+    try {
+      doc = toml::parse(text, "override");
+    } catch (const std::exception&) {
+      std::istringstream quoted("v = \"" + literal + "\"");
+      doc = toml::parse(quoted, "override");
+    }
+    read_field(config, *f, doc.as_table().at("v"), "override '" + item + "'");
+  }
+}
+
+TrainConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
+  TrainConfig c;
+  if (!path.empty()) {
+    toml::value doc;
+    try {
+      doc = toml::parse(path);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("config " + path + ": " + e.what());
+    }
+    std::string algorithm = "pasac_pidlag";
+    if (doc.is_table() && doc.contains("agent") && doc.at("agent").is_table() && doc.at("agent").contains("algorithm"))
+      algorithm = as_string(doc.at("agent").at("algorithm"));
+    c = default_config(algorithm);
+    read_document(c, doc, "config " + path);
+  }
+  apply_overrides(c, overrides);
+  validate(c);
+  return c;
+}
+
+void validate(const TrainConfig& c) {
+  c.agent.validate();
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("invalid config: " + what);
+  };
+  require(std::isfinite(c.env.density_veh_per_km) && c.env.density_veh_per_km > 0 && c.env.density_veh_per_km <= 150,
+          "env.density_veh_per_km must be in (0, 150]");
+  require(std::isfinite(c.env.time_limit_s) && c.env.time_limit_s > 0, "env.time_limit_s must be > 0");
+  require(c.train.total_steps > 0, "train.total_steps must be > 0");
+  require(std::isfinite(c.train.updates_per_step) && c.train.updates_per_step >= 0 && c.train.updates_per_step <= 16,
+          "train.updates_per_step must be in [0, 16]");
+  require(c.train.log_every_steps > 0, "train.log_every_steps must be > 0");
+  require(c.train.checkpoint_every_steps >= 0, "train.checkpoint_every_steps must be >= 0");
+  require(c.train.seed < 1000000, "train.seed must be < 1000000 (episode seeds are seed * 1e6 + episode)");
+  require(c.eval.episodes > 0, "eval.episodes must be > 0");
+  require(!c.eval.densities.empty(), "eval.densities must not be empty");
+  for (double d : c.eval.densities) require(std::isfinite(d) && d > 0 && d <= 150, "eval.densities must be in (0, 150]");
+  require(c.eval.seed_base >= kTrainSeedStride * 1000000, "eval.seed_base must be >= 1e12 (disjoint from training seeds)");
+  require(c.eval.trace_episodes >= 0, "eval.trace_episodes must be >= 0");
+}
+
+std::string to_toml(const TrainConfig& c) {
+  std::ostringstream out;
+  out << "# Safe lane change: agent configuration. Every key, its meaning, unit and (paper) default.\n";
+  std::string section;
+  for (const auto& f : fields()) {
+    if (f.section != section) {
+      section = f.section;
+      out << "\n[" << section << "]\n";
+    }
+    out << "# " << f.doc << "\n" << f.key << " = " << f.write(c) << "\n";
+  }
+  return out.str();
+}
+
+bool training_reward_includes_collision(const TrainConfig& c) {
+  if (c.env.reward_collision == "include") return true;
+  if (c.env.reward_collision == "exclude") return false;
+  return c.agent.algorithm == Algorithm::kPasac;
+}
+
+}  // namespace lc::app

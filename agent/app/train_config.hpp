@@ -1,0 +1,68 @@
+// The agent program's configuration: every key of a TOML config file, its unit, default and meaning,
+// declared once (train_config.cpp) and used to read files, apply `--set` overrides and write the
+// resolved config into a run folder.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pasac_config.hpp"
+
+namespace lc::app {
+
+// Episode settings of the environment (sent with every reset).
+struct EnvSettings {
+  double density_veh_per_km = 15.0;    // training density, veh/km (per lane if density_per_lane)
+  bool density_per_lane = true;        // density counts vehicles per lane (false: both lanes together)
+  double time_limit_s = 200.0;         // episode truncated after this much sim time, s
+  std::string reward_collision = "auto";  // r_collision in the training reward: "auto" (PASAC yes,
+                                          // PASAC-PIDLag no, as the paper), "include", "exclude"
+};
+
+// Trainer settings.
+struct TrainSettings {
+  std::int64_t total_steps = 400000;      // environment steps to train for
+  std::uint64_t seed = 1;                 // run seed: networks, noise, replay and episode seeds
+  double updates_per_step = 1.0;          // gradient steps per environment step (after learning_starts)
+  std::int64_t log_every_steps = 1000;    // a progress.csv row (and a progress line) every this many steps
+  std::int64_t checkpoint_every_steps = 50000;  // a checkpoint every this many steps (0: only at the end)
+  bool checkpoint_buffer = false;         // checkpoints hold the replay buffer too (resume exactly; ~100 MB)
+  bool overlap = true;                    // step the environment while the gradient step runs (2 threads)
+};
+
+// Evaluator settings.
+struct EvalSettings {
+  std::int64_t episodes = 400;                    // episodes per density and controller
+  std::vector<double> densities{10.0, 15.0, 18.0};  // densities to evaluate, veh/km
+  std::uint64_t seed_base = 1000000000000ULL;     // evaluation episode j uses seed seed_base + j
+  std::int64_t trace_episodes = 20;               // per-step traces kept for the first this many episodes
+};
+
+// Everything `agent train` and `agent eval` read.
+struct TrainConfig {
+  agent::PasacConfig agent;  // learner ([agent] and [pid] sections)
+  EnvSettings env;           // [env]
+  TrainSettings train;       // [train]
+  EvalSettings eval;         // [eval]
+};
+
+// Training episode i of a run with seed s uses env seed s * kTrainSeedStride + i (disjoint from eval seeds).
+inline constexpr std::uint64_t kTrainSeedStride = 1000000;
+
+// Defaults for an algorithm ("pasac" or "pasac_pidlag").
+TrainConfig default_config(const std::string& algorithm);
+// Reads a TOML file over the defaults of its [agent] algorithm, then applies overrides "section.key=value"
+// (TOML syntax for the value). Throws std::invalid_argument naming the file, key and problem
+// (unknown key, wrong type, out of range).
+TrainConfig load_config(const std::string& path, const std::vector<std::string>& overrides);
+// Applies overrides to a config (same rules as load_config).
+void apply_overrides(TrainConfig& config, const std::vector<std::string>& overrides);
+// Checks every value; throws std::invalid_argument naming the first bad key.
+void validate(const TrainConfig& config);
+// The config as a TOML document, each key with its documentation comment.
+std::string to_toml(const TrainConfig& config);
+// Whether the training reward includes r_collision, resolving "auto" by algorithm.
+bool training_reward_includes_collision(const TrainConfig& config);
+
+}  // namespace lc::app

@@ -1,0 +1,503 @@
+// The training loop, top to bottom: connect, set up the run folder, then step the environments and take
+// gradient steps, logging episodes and progress and saving checkpoints, until total_steps or a signal.
+//
+// With train.overlap (default) the gradient steps run on a learner thread while this thread steps the
+// environments with a copy of the actor that the learner refreshes after every gradient step; the
+// learner never falls more than one gradient step behind the updates_per_step ratio. Without overlap
+// everything runs on one thread, and the same seed gives the same run.
+#include "trainer.hpp"
+
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "env_client.hpp"
+#include "json_codec.hpp"
+#include "pasac_agent.hpp"
+
+namespace lc::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_stop_requested{false};
+extern "C" void on_stop_signal(int) { g_stop_requested = true; }
+
+// Bookkeeping of one running episode.
+struct EpisodeStats {
+  std::uint64_t index = 0;     // episode number within the run (decides its seed)
+  std::uint64_t seed = 0;      // env seed
+  std::int64_t length = 0;     // steps so far
+  double ret = 0.0;            // return with all five reward terms
+  double train_ret = 0.0;      // return of the training reward
+  double cost = 0.0;           // undiscounted cost
+  std::int64_t lane_changes = 0;  // lane changes executed
+  double speed_sum_mps = 0.0;  // sum of ego speeds, m/s
+  bool collided = false;       // ego collided
+};
+
+// One bridge and the episode running on it.
+struct Worker {
+  std::unique_ptr<EnvClient> client;  // connection to the bridge
+  std::string address;                // host:port
+  StepResult obs;                     // last observation
+  EpisodeStats episode;               // running episode
+};
+
+// A transition waiting for the learner thread.
+struct PendingTransition {
+  std::array<double, kStateDim> state{};       // s
+  std::array<double, kStateDim> next_state{};  // s'
+  double accel_mps2 = 0.0;                     // a_c
+  int lane_change = 0;                         // a_d
+  double reward = 0.0, cost = 0.0;             // r, c
+  bool terminated = false, allowed = true, next_allowed = true;
+  bool episode_end = false;                    // s' ends an episode with episode_cost
+  double episode_cost = 0.0;                   // cost of that episode
+};
+
+// Windowed means of recent episodes for progress lines.
+struct RecentEpisodes {
+  std::deque<EpisodeStats> items;  // newest last
+  std::size_t capacity = 20;       // episodes kept
+  void add(const EpisodeStats& e) {
+    items.push_back(e);
+    if (items.size() > capacity) items.pop_front();
+  }
+  template <class F>
+  double mean(F f) const {
+    if (items.empty()) return std::nan("");
+    double s = 0;
+    for (const auto& e : items) s += f(e);
+    return s / static_cast<double>(items.size());
+  }
+};
+
+ResetParams episode_params(const TrainConfig& config, std::uint64_t seed) {
+  ResetParams p;
+  p.seed = seed;
+  p.density_veh_per_km = config.env.density_veh_per_km;
+  p.density_per_lane = config.env.density_per_lane;
+  p.time_limit_s = config.env.time_limit_s;
+  p.ego_driver = EgoDriver::kAgent;
+  return p;
+}
+
+void write_text_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::trunc);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+const std::vector<std::string> kEpisodeColumns = {
+    "episode", "global_step", "bridge", "seed", "length", "return", "train_return", "cost",
+    "collided", "truncated", "lane_changes", "avg_speed_mps", "wall_time_s"};
+
+const std::vector<std::string> kProgressColumns = {
+    "global_step", "wall_time_s", "grad_steps", "episodes", "charts/SPS", "charts/episodic_return",
+    "charts/episodic_train_return", "charts/episodic_cost", "charts/episodic_length", "charts/collision_rate",
+    "losses/qf1_loss", "losses/qf2_loss", "losses/qc_loss", "losses/qf1_values", "losses/qc_values",
+    "losses/actor_loss", "losses/loss_r", "losses/loss_c", "losses/logp_c", "losses/entropy_d",
+    "losses/std_mean", "lagrangian/lambda", "lagrangian/Jc"};
+
+class Trainer {
+ public:
+  Trainer(const TrainConfig& config, const TrainOptions& options) : config_(config), options_(options) {}
+
+  int run() {
+    connect_bridges();
+    setup_run_folder();
+    create_agent();
+    start_episodes();
+    install_signal_handlers();
+    int status = 0;
+    try {
+      if (config_.train.overlap) start_learner();
+      loop();
+      status = g_stop_requested ? 130 : 0;
+    } catch (const std::exception& e) {
+      log_->error("training stopped: {}", e.what());
+      status = 1;
+    }
+    stop_learner();
+    finish(status);
+    return status;
+  }
+
+ private:
+  // --- setup -------------------------------------------------------------------------------------
+  void setup_run_folder() {
+    run_dir_ = options_.run_dir;
+    fs::create_directories(run_dir_ / "checkpoints");
+    auto console = std::make_shared<spdlog::sinks::stdout_color_sink_mt>();
+    auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>((run_dir_ / "train.log").string(), false);
+    log_ = std::make_shared<spdlog::logger>("train", spdlog::sinks_init_list{console, file});
+    log_->set_pattern("[%Y-%m-%d %H:%M:%S] %v");
+    log_->flush_on(spdlog::level::info);
+    write_text_file(run_dir_ / "config.toml", to_toml(config_));
+    episodes_csv_ = std::make_unique<CsvTable>((run_dir_ / "episodes.csv").string(), kEpisodeColumns);
+    progress_csv_ = std::make_unique<CsvTable>((run_dir_ / "progress.csv").string(), kProgressColumns);
+    log_->info("run folder {} ({}, {} steps, seed {}, reward {} r_collision)", run_dir_.string(),
+               agent::algorithm_name(config_.agent.algorithm), config_.train.total_steps, config_.train.seed,
+               training_reward_includes_collision(config_) ? "with" : "without");
+  }
+
+  void connect_bridges() {
+    if (options_.bridges.empty()) throw std::invalid_argument("no --bridge given");
+    for (const auto& b : options_.bridges) {
+      Worker w;
+      w.client = std::make_unique<EnvClient>();
+      w.address = b.host + ":" + std::to_string(b.port);
+      w.client->connect(b.host, b.port);
+      spec_ = w.client->hello("agent-train");
+      spdlog::info("bridge {}: {}, sublane {}", w.address, spec_.sumo_version, spec_.sublane);
+      workers_.push_back(std::move(w));
+    }
+  }
+
+  void create_agent() {
+    agent::PasacConfig pc = config_.agent;
+    pc.seed = config_.train.seed;
+    const auto low = state_low(spec_), high = state_high(spec_);
+    agent_ = std::make_unique<agent::PasacAgent>(pc, std::vector<double>(low.begin(), low.end()),
+                                                 std::vector<double>(high.begin(), high.end()));
+    if (options_.resume) {
+      const fs::path ckpt = run_dir_ / kLatestCheckpoint;
+      agent_->restore_checkpoint(ckpt.string());
+      log_->info("resumed {} at env step {}, gradient step {}, episode {} (replay buffer {} transitions)",
+                 ckpt.string(), agent_->env_steps(), agent_->grad_steps(), agent_->episodes(),
+                 agent_->buffer().size());
+    }
+    env_steps_ = agent_->env_steps();
+    grad_steps_ = agent_->grad_steps();
+    next_episode_ = agent_->episodes();
+    acting_policy_ = agent_->make_policy();
+    act_rng_ = agent::Rng(config_.train.seed * 7919 + env_steps_);
+  }
+
+  void start_episodes() {
+    for (auto& w : workers_) begin_episode(w);
+  }
+
+  void begin_episode(Worker& w) {
+    w.episode = EpisodeStats{};
+    w.episode.index = next_episode_++;
+    w.episode.seed = config_.train.seed * kTrainSeedStride + w.episode.index;
+    w.obs = w.client->reset(episode_params(config_, w.episode.seed));
+  }
+
+  static void install_signal_handlers() {
+    g_stop_requested = false;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+  }
+
+  // --- the loop ----------------------------------------------------------------------------------
+  void loop() {
+    const std::int64_t total = config_.train.total_steps;
+    last_log_time_ = start_time_ = Clock::now();
+    last_log_step_ = static_cast<std::int64_t>(env_steps_);
+    while (static_cast<std::int64_t>(env_steps_) < total && !g_stop_requested) {
+      Worker& w = workers_[static_cast<std::size_t>(env_steps_ % workers_.size())];
+      const agent::HybridAction action = choose_action(w.obs);
+      const StepResult next = w.client->step({action.accel_mps2, action.lane_change});
+      record_step(w, action, next);
+      const std::uint64_t step = ++env_steps_;
+      if (config_.train.overlap)
+        wait_for_learner();
+      else
+        learn_inline();
+      if (static_cast<std::int64_t>(step) % config_.train.log_every_steps == 0) log_progress();
+      if (config_.train.checkpoint_every_steps > 0 &&
+          static_cast<std::int64_t>(step) % config_.train.checkpoint_every_steps == 0)
+        save_checkpoint(true);
+    }
+  }
+
+  bool learning() const { return static_cast<std::int64_t>(env_steps_) >= config_.agent.learning_starts; }
+
+  agent::HybridAction choose_action(const StepResult& obs) {
+    const bool allowed = obs.lane_change_allowed;
+    if (!learning()) {
+      if (!config_.train.overlap) return agent_->random_action(allowed);
+      agent::HybridAction a;
+      a.accel_mps2 = act_rng_.uniform(kAccelMinMps2, kAccelMaxMps2);
+      a.lane_change = allowed && act_rng_.below(2) == 1 ? 1 : 0;
+      return a;
+    }
+    if (!config_.train.overlap) return agent_->act(obs.state, allowed, false);
+    std::lock_guard lock(policy_mu_);
+    return acting_policy_.act(obs.state, allowed, false, act_rng_);
+  }
+
+  void record_step(Worker& w, const agent::HybridAction& action, const StepResult& next) {
+    PendingTransition t;
+    t.state = w.obs.state;
+    t.next_state = next.state;
+    t.accel_mps2 = std::clamp(action.accel_mps2, kAccelMinMps2, kAccelMaxMps2);
+    t.lane_change = w.obs.lane_change_allowed ? action.lane_change : 0;
+    t.reward = training_reward_includes_collision(config_) ? next.reward : next.reward - next.terms.r_collision;
+    t.cost = next.cost;
+    t.terminated = next.terminated;
+    t.allowed = w.obs.lane_change_allowed;
+    t.next_allowed = next.lane_change_allowed;
+
+    EpisodeStats& e = w.episode;
+    ++e.length;
+    e.ret += next.reward;
+    e.train_ret += t.reward;
+    e.cost += next.cost;
+    e.speed_sum_mps += next.ego_speed_mps;
+    if (next.lane_change_executed) ++e.lane_changes;
+    if (next.collided) e.collided = true;
+    const bool done = next.terminated || next.truncated;
+    t.episode_end = done;
+    t.episode_cost = e.cost;
+    {
+      std::lock_guard lock(queue_mu_);
+      pending_.push_back(t);
+    }
+    if (!done) {
+      w.obs = next;
+      return;
+    }
+    recent_.add(e);
+    ++episodes_finished_;
+    episodes_csv_->write_row({std::to_string(e.index), std::to_string(env_steps_ + 1), w.address,
+                              std::to_string(e.seed), std::to_string(e.length), csv_number(e.ret),
+                              csv_number(e.train_ret), csv_number(e.cost), e.collided ? "1" : "0",
+                              next.truncated ? "1" : "0", std::to_string(e.lane_changes),
+                              csv_number(e.speed_sum_mps / static_cast<double>(e.length)),
+                              csv_number(seconds_since(start_time_))});
+    begin_episode(w);
+  }
+
+  // Moves pending transitions into the agent (caller holds agent_mu_ or runs single-threaded).
+  void drain_pending() {
+    std::deque<PendingTransition> batch;
+    {
+      std::lock_guard lock(queue_mu_);
+      batch.swap(pending_);
+    }
+    for (const auto& t : batch) {
+      agent::Transition tr;
+      tr.state = t.state;
+      tr.next_state = t.next_state;
+      tr.accel_mps2 = t.accel_mps2;
+      tr.lane_change = t.lane_change;
+      tr.reward = t.reward;
+      tr.cost = t.cost;
+      tr.terminated = t.terminated;
+      tr.lane_change_allowed = t.allowed;
+      tr.next_lane_change_allowed = t.next_allowed;
+      agent_->observe(tr);
+      if (t.episode_end) agent_->record_episode_cost(t.episode_cost);
+    }
+  }
+
+  // Gradient steps owed after env_steps environment steps.
+  std::uint64_t updates_due(std::uint64_t env_steps) const {
+    const auto starts = static_cast<std::uint64_t>(config_.agent.learning_starts);
+    if (env_steps < starts) return 0;
+    return static_cast<std::uint64_t>(std::floor(static_cast<double>(env_steps - starts) * config_.train.updates_per_step));
+  }
+
+  void learn_inline() {
+    drain_pending();
+    while (grad_steps_ < updates_due(env_steps_)) {
+      if (agent_->can_update()) last_metrics_ = agent_->update();
+      ++grad_steps_;  // a step without a full batch (resume without the buffer) is skipped
+    }
+  }
+
+  // --- learner thread ----------------------------------------------------------------------------
+  void start_learner() {
+    learner_ = std::thread([this] {
+      try {
+        learner_loop();
+      } catch (const std::exception& e) {
+        std::lock_guard lock(progress_mu_);
+        learner_error_ = e.what();
+        learner_failed_ = true;
+        progress_cv_.notify_all();
+      }
+    });
+  }
+
+  void learner_loop() {
+    while (!learner_quit_) {
+      {
+        std::unique_lock lock(progress_mu_);
+        progress_cv_.wait(lock, [&] { return learner_quit_ || grad_steps_ < updates_due(env_steps_); });
+        if (learner_quit_) return;
+      }
+      std::lock_guard agent_lock(agent_mu_);
+      drain_pending();
+      if (!agent_->can_update()) {
+        // Not a batch yet (only after a resume without the buffer): count the step as skipped.
+        std::lock_guard lock(progress_mu_);
+        ++grad_steps_;
+        progress_cv_.notify_all();
+        continue;
+      }
+      const agent::UpdateMetrics m = agent_->update();
+      {
+        std::lock_guard lock(policy_mu_);
+        agent_->copy_policy_to(acting_policy_);
+      }
+      std::lock_guard lock(progress_mu_);
+      last_metrics_ = m;
+      ++grad_steps_;
+      progress_cv_.notify_all();
+    }
+  }
+
+  // Blocks while the learner is more than one gradient step behind.
+  void wait_for_learner() {
+    std::unique_lock lock(progress_mu_);
+    progress_cv_.notify_all();
+    progress_cv_.wait(lock, [&] {
+      return learner_failed_ || g_stop_requested || grad_steps_ + 1 >= updates_due(env_steps_);
+    });
+    if (learner_failed_) throw std::runtime_error("learner thread: " + learner_error_);
+  }
+
+  void stop_learner() {
+    if (!learner_.joinable()) return;
+    {
+      std::lock_guard lock(progress_mu_);
+      learner_quit_ = true;
+      progress_cv_.notify_all();
+    }
+    learner_.join();
+  }
+
+  // --- logging and checkpoints -------------------------------------------------------------------
+  static double seconds_since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  }
+
+  void log_progress() {
+    agent::UpdateMetrics m;
+    std::uint64_t grad_steps;
+    {
+      std::lock_guard lock(progress_mu_);
+      m = last_metrics_;
+      grad_steps = grad_steps_;
+    }
+    const auto step = static_cast<std::int64_t>(env_steps_);
+    const double dt = seconds_since(last_log_time_);
+    const double sps = dt > 0 ? static_cast<double>(step - last_log_step_) / dt : 0.0;
+    last_log_time_ = Clock::now();
+    last_log_step_ = step;
+    const double ret = recent_.mean([](const EpisodeStats& e) { return e.ret; });
+    const double train_ret = recent_.mean([](const EpisodeStats& e) { return e.train_ret; });
+    const double cost = recent_.mean([](const EpisodeStats& e) { return e.cost; });
+    const double length = recent_.mean([](const EpisodeStats& e) { return static_cast<double>(e.length); });
+    const double collisions = recent_.mean([](const EpisodeStats& e) { return e.collided ? 1.0 : 0.0; });
+    const bool pid = config_.agent.uses_cost();
+    progress_csv_->write_row({std::to_string(step), csv_number(seconds_since(start_time_)), std::to_string(grad_steps),
+                              std::to_string(episodes_finished_), csv_number(sps), csv_number(ret),
+                              csv_number(train_ret), csv_number(cost), csv_number(length), csv_number(collisions),
+                              csv_number(m.critic.qf1_loss), csv_number(m.critic.qf2_loss),
+                              csv_number(m.critic.qc_loss), csv_number(m.critic.q1_mean),
+                              csv_number(m.critic.qc_mean), csv_number(m.actor.actor_loss),
+                              csv_number(m.actor.loss_r), csv_number(m.actor.loss_c),
+                              csv_number(m.actor.logp_c_mean), csv_number(m.actor.entropy_d_mean),
+                              csv_number(m.actor.std_mean), pid ? csv_number(m.lambda) : "nan",
+                              pid ? csv_number(m.jc) : "nan"});
+    const double remaining = static_cast<double>(config_.train.total_steps - step);
+    const double eta_min = sps > 0 ? remaining / sps / 60.0 : 0.0;
+    log_->info("step {}/{} ({:.1f}%) | SPS {:.0f} | ETA {:.1f} min | return(20) {:.1f} | cost(20) {:.1f} | "
+               "collisions(20) {:.0f}% | qf1 {:.3g} | lambda {:.4g}",
+               step, config_.train.total_steps, 100.0 * static_cast<double>(step) / static_cast<double>(config_.train.total_steps),
+               sps, eta_min, ret, cost, 100.0 * collisions, m.critic.qf1_loss, pid ? m.lambda : 0.0);
+  }
+
+  void save_checkpoint(bool periodic) {
+    std::lock_guard agent_lock(agent_mu_);
+    drain_pending();
+    const fs::path latest = run_dir_ / kLatestCheckpoint;
+    agent_->save_checkpoint(latest.string(), config_.train.checkpoint_buffer);
+    if (periodic) {
+      char name[64];
+      std::snprintf(name, sizeof(name), "checkpoints/step_%09llu.ckpt", static_cast<unsigned long long>(env_steps_));
+      fs::copy_file(latest, run_dir_ / name, fs::copy_options::overwrite_existing);
+    }
+    log_->info("checkpoint at env step {} -> {}", static_cast<std::uint64_t>(env_steps_), latest.string());
+  }
+
+  void finish(int status) {
+    try {
+      save_checkpoint(false);
+      std::lock_guard agent_lock(agent_mu_);
+      agent_->export_policy((run_dir_ / kPolicyFile).string());
+      log_->info("exported policy -> {}", (run_dir_ / kPolicyFile).string());
+    } catch (const std::exception& e) {
+      log_->error("could not save the final checkpoint: {}", e.what());
+    }
+    for (auto& w : workers_) w.client->close();
+    const double wall = seconds_since(start_time_);
+    log_->info("{} after {} env steps, {} gradient steps, {} episodes, {:.1f} min{}",
+               status == 0 ? "done" : (status == 130 ? "interrupted" : "failed"),
+               static_cast<std::uint64_t>(env_steps_), grad_steps_, episodes_finished_, wall / 60.0,
+               status == 130 ? "; continue with --resume " + run_dir_.string() : "");
+  }
+
+  TrainConfig config_;
+  TrainOptions options_;
+  fs::path run_dir_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::unique_ptr<CsvTable> episodes_csv_, progress_csv_;
+  EnvSpec spec_;
+  std::vector<Worker> workers_;
+  std::unique_ptr<agent::PasacAgent> agent_;
+  agent::Policy acting_policy_;   // actor copy this thread acts with (overlap)
+  agent::Rng act_rng_{0};         // action noise of acting_policy_ (overlap)
+  std::uint64_t next_episode_ = 0;
+  std::atomic<std::uint64_t> env_steps_{0};
+  std::uint64_t grad_steps_ = 0;  // guarded by progress_mu_ when the learner runs
+  std::uint64_t episodes_finished_ = 0;
+  agent::UpdateMetrics last_metrics_;
+  RecentEpisodes recent_;
+  Clock::time_point start_time_, last_log_time_;
+  std::int64_t last_log_step_ = 0;
+
+  std::mutex agent_mu_;    // the agent (update, observe, save)
+  std::mutex queue_mu_;    // pending_
+  std::mutex policy_mu_;   // acting_policy_
+  std::mutex progress_mu_; // grad_steps_, last_metrics_, learner flags
+  std::condition_variable progress_cv_;
+  std::deque<PendingTransition> pending_;
+  std::thread learner_;
+  bool learner_quit_ = false;
+  bool learner_failed_ = false;
+  std::string learner_error_;
+};
+
+}  // namespace
+
+int train(const TrainConfig& config, const TrainOptions& options) {
+  ::signal(SIGPIPE, SIG_IGN);
+  Trainer trainer(config, options);
+  return trainer.run();
+}
+
+}  // namespace lc::app
