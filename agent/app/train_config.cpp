@@ -94,7 +94,10 @@ Field int_list(std::string section, std::string key, std::string doc, Get get) {
           },
           [get](const TrainConfig& c) {
             std::string s = "[";
-            for (int x : get(const_cast<TrainConfig&>(c))) s += (s.size() > 1 ? ", " : "") + std::to_string(x);
+            for (int x : get(const_cast<TrainConfig&>(c))) {
+              if (s.size() > 1) s += ", ";
+              s += std::to_string(x);
+            }
             return s + "]";
           }};
 }
@@ -157,7 +160,10 @@ const std::vector<Field>& fields() {
                  },
                  [](const TrainConfig& c) {
                    std::string s = "[";
-                   for (double d : c.eval.densities) s += (s.size() > 1 ? ", " : "") + fmt_double(d);
+                   for (double d : c.eval.densities) {
+                     if (s.size() > 1) s += ", ";
+                     s += fmt_double(d);
+                   }
                    return s + "]";
                  }});
     f.push_back(integer("eval", "seed_base", "evaluation episode j uses env seed seed_base + j (1000000000000)", [](TrainConfig& c) -> std::uint64_t& { return c.eval.seed_base; }));
