@@ -59,7 +59,9 @@ lc_log "traci_bridge (pid $bridge_pid) serving on port $bridge_port (log $logs/b
 
 lc_log "rollout ${rollout_args[*]} --out $out"
 status=0
-"$bin/rollout" --bridge "127.0.0.1:$bridge_port" --out "$out" "${rollout_args[@]}" || status=$?
+# In the background so that a signal to this script is handled at once (the trap stops all three).
+lc_start "" "$bin/rollout" --bridge "127.0.0.1:$bridge_port" --out "$out" "${rollout_args[@]}"
+wait "$lc_last_pid" || status=$?
 if [ "$status" -ne 0 ]; then
   lc_log "rollout failed (exit $status); last bridge log lines:"
   tail -n 5 "$logs/bridge.log" >&2 || true
