@@ -89,3 +89,45 @@ TEST(AssembleState, PaperOrder) {
 
 }  // namespace
 }  // namespace lc
+
+namespace lc {
+namespace {
+
+TEST(NeighboursOf, OwnLaneFromSumoLeaderFollowerOtherLaneFromContext) {
+  SumoReading reading;
+  reading.ego_present = true;
+  reading.ego = {1, 300.0, 5.0, 2.5, 14.0, 0.0};
+  reading.vehicles = {{"own_front", 1, 340.0, 5.0, 2.5, 13.0}, {"own_rear", 1, 250.0, 5.0, 2.0, 15.0},
+                      {"other_front", 0, 310.0, 5.0, 2.5, 12.0}, {"other_rear", 0, 280.0, 5.0, 2.5, 16.0},
+                      {"other_far", 0, 420.0, 5.0, 2.5, 11.0}};
+  reading.leader_id = "own_front";
+  reading.leader_distance_m = 340.0 - 5.0 - 300.0 - 2.5;  // SUMO leaves out the ego's minGap
+  reading.follower_id = "own_rear";
+  reading.follower_distance_m = 300.0 - 5.0 - 250.0 - 2.0;  // and the follower's
+  const Neighbours n = neighbours_of(reading, 2);
+  EXPECT_EQ(n.front_own.id, "own_front");
+  EXPECT_NEAR(n.front_own.gap_m, 35.0, 1e-12);
+  EXPECT_EQ(n.front_own.speed_mps, 13.0);
+  EXPECT_EQ(n.rear_own.id, "own_rear");
+  EXPECT_NEAR(n.rear_own.gap_m, 45.0, 1e-12);
+  EXPECT_EQ(n.front_other.id, "other_front");
+  EXPECT_NEAR(n.front_other.gap_m, 5.0, 1e-12);
+  EXPECT_EQ(n.rear_other.id, "other_rear");
+  EXPECT_NEAR(n.rear_other.gap_m, 15.0, 1e-12);
+}
+
+TEST(NeighboursOf, NoLeaderOrFollowerIsAbsent) {
+  SumoReading reading;
+  reading.ego = {0, 100.0, 5.0, 2.5, 10.0, 0.0};
+  const Neighbours n = neighbours_of(reading, 2);
+  EXPECT_FALSE(n.front_own.present);
+  EXPECT_FALSE(n.rear_own.present);
+  EXPECT_FALSE(n.front_other.present);
+  EXPECT_FALSE(n.rear_other.present);
+  const auto s = assemble_state(n, reading.ego, 200.0);
+  EXPECT_EQ(s[kDF0], 200.0);
+  EXPECT_EQ(s[kVR1], 10.0);
+}
+
+}  // namespace
+}  // namespace lc

@@ -50,6 +50,16 @@ Neighbour perceived(const Neighbour& neighbour, double v_ego_mps, double missing
   return {false, "", missing_gap_m, v_ego_mps};
 }
 
+Neighbours neighbours_of(const SumoReading& reading, int lanes) {
+  Neighbours n;
+  const int other = target_lane(reading.ego.lane, lanes);
+  n.front_other = nearest_ahead(reading.vehicles, reading.ego, other);
+  n.rear_other = nearest_behind(reading.vehicles, reading.ego, other);
+  n.front_own = leader_from_sumo(reading.leader_id, reading.leader_distance_m, reading.ego, reading.vehicles);
+  n.rear_own = follower_from_sumo(reading.follower_id, reading.follower_distance_m, reading.vehicles);
+  return n;
+}
+
 std::array<double, kStateDim> assemble_state(const Neighbours& neighbours, const EgoReading& ego,
                                              double missing_gap_m) {
   const auto f1 = perceived(neighbours.front_other, ego.speed_mps, missing_gap_m);

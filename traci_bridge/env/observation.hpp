@@ -45,6 +45,19 @@ struct Neighbours {
   Neighbour rear_own;     // R0
 };
 
+// Everything read from SUMO after one simulation step.
+struct SumoReading {
+  bool ego_present = false;               // false: the ego is no longer in the simulation
+  EgoReading ego;                         // the ego's own variables
+  std::string leader_id;                  // VAR_LEADER id on the ego's lane ("" if none)
+  double leader_distance_m = -1.0;        // VAR_LEADER distance (minGap excluded), m
+  std::string follower_id;                // VAR_FOLLOWER id on the ego's lane ("" if none)
+  double follower_distance_m = -1.0;      // VAR_FOLLOWER distance (follower's minGap excluded), m
+  std::vector<VehicleReading> vehicles;   // vehicles within the context range, ego excluded
+  std::vector<std::string> colliding_ids; // vehicles SUMO registered in a collision on this step
+  double sim_time_s = 0.0;                // SUMO time, s
+};
+
 // The lane the ego would change to: the next lane to the left, or to the right from the leftmost lane.
 int target_lane(int ego_lane, int lanes);
 // Nearest vehicle on `lane` whose front is at or ahead of the ego's front; gap = its rear - ego front.
@@ -59,6 +72,8 @@ Neighbour leader_from_sumo(const std::string& id, double distance_m, const EgoRe
 Neighbour follower_from_sumo(const std::string& id, double distance_m, const std::vector<VehicleReading>& vehicles);
 // The missing-vehicle rule: absent, or gap beyond missing_gap_m, reads as gap missing_gap_m and speed v_ego.
 Neighbour perceived(const Neighbour& neighbour, double v_ego_mps, double missing_gap_m);
+// The ego's neighbours from a reading: own lane from SUMO's leader/follower, the other lane from context.
+Neighbours neighbours_of(const SumoReading& reading, int lanes);
 // s = {v_F1, d_F1, v_R1, d_R1, v_F0, d_F0, v_R0, d_R0, v_ego, a_ego} with the missing-vehicle rule applied.
 std::array<double, kStateDim> assemble_state(const Neighbours& neighbours, const EgoReading& ego,
                                              double missing_gap_m);

@@ -96,14 +96,4 @@ SumoReading read_subscriptions(const std::string& ego_id) {
   return out;
 }
 
-Neighbours neighbours_of(const SumoReading& reading, int lanes) {
-  Neighbours n;
-  const int other = target_lane(reading.ego.lane, lanes);
-  n.front_other = nearest_ahead(reading.vehicles, reading.ego, other);
-  n.rear_other = nearest_behind(reading.vehicles, reading.ego, other);
-  n.front_own = leader_from_sumo(reading.leader_id, reading.leader_distance_m, reading.ego, reading.vehicles);
-  n.rear_own = follower_from_sumo(reading.follower_id, reading.follower_distance_m, reading.vehicles);
-  return n;
-}
-
 }  // namespace lc
