@@ -66,6 +66,31 @@ TEST_F(ControlTest, LaneChangeOnlyOnDecisionStepsAndExecutedWithinThePeriod) {
   }
 }
 
+TEST_F(ControlTest, LaneChangeIntoAnOccupiedSlotIsACollision) {
+  start();
+  StepResult r = env->reset(params(4, 0.0));
+  const int other = r.ego_lane == 0 ? 1 : 0;
+  // A vehicle alongside the ego on the other lane, held at the ego's speed.
+  libtraci::Vehicle::add("side", "main", "traffic", "now", std::to_string(other), std::to_string(r.ego_pos_m + 3.0),
+                         std::to_string(r.ego_speed_mps));
+  r = env->step(Action{0.0, kKeepLane});
+  libtraci::Vehicle::setSpeedMode("side", 0);
+  libtraci::Vehicle::setLaneChangeMode("side", 0);
+  while (r.episode_step < 10) {
+    libtraci::Vehicle::setSpeed("side", r.ego_speed_mps);
+    r = env->step(Action{0.0, kKeepLane});
+    ASSERT_FALSE(r.terminated);
+  }
+  EXPECT_LT(r.state[kDF1], 0.0);  // overlapping side by side: negative gap on the other lane
+  ASSERT_TRUE(r.lane_change_allowed);
+  libtraci::Vehicle::setSpeed("side", r.ego_speed_mps);
+  r = env->step(Action{0.0, kChangeLane});
+  EXPECT_TRUE(r.lane_change_executed);
+  EXPECT_TRUE(r.collided);
+  EXPECT_TRUE(r.terminated);
+  EXPECT_EQ(r.terms.r_collision, -200.0);
+}
+
 TEST_F(ControlTest, KeepOnDecisionStepsDoesNotChangeLane) {
   start();
   StepResult r = env->reset(params(4, 15.0));
