@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "observation.hpp"
 
 namespace lc {
@@ -127,6 +129,35 @@ TEST(NeighboursOf, NoLeaderOrFollowerIsAbsent) {
   const auto s = assemble_state(n, reading.ego, 200.0);
   EXPECT_EQ(s[kDF0], 200.0);
   EXPECT_EQ(s[kVR1], 10.0);
+}
+
+}  // namespace
+}  // namespace lc
+
+namespace lc {
+namespace {
+
+TEST(Observe, CostFromClosingLeaderAndFollower) {
+  SumoReading reading;
+  reading.ego = {0, 300.0, 5.0, 2.5, 14.0, 1.5};
+  reading.sim_time_s = 12.3;
+  reading.vehicles = {{"lead", 0, 330.0, 5.0, 2.5, 10.0}, {"rear", 0, 250.0, 5.0, 2.5, 14.0}};
+  reading.leader_id = "lead";
+  reading.leader_distance_m = 330.0 - 5.0 - 300.0 - 2.5;
+  reading.follower_id = "rear";
+  reading.follower_distance_m = 300.0 - 5.0 - 250.0 - 2.5;
+  StepResult r = observe(reading, 2, 200.0);
+  EXPECT_NEAR(r.ttc_leader_s, 25.0 / 4.0, 1e-12);  // 6.25 s: no cost
+  EXPECT_TRUE(std::isinf(r.ttc_follower_s));        // same speed: not closing
+  EXPECT_EQ(r.cost, 0.0);
+  EXPECT_EQ(r.ego_pos_m, 300.0);
+  EXPECT_EQ(r.sim_time_s, 12.3);
+  EXPECT_EQ(r.state[kAEgo], 1.5);
+
+  reading.vehicles[1].speed_mps = 40.0;  // follower closing at 26 m/s over 45 m: 1.73 s
+  r = observe(reading, 2, 200.0);
+  EXPECT_NEAR(r.ttc_follower_s, 45.0 / 26.0, 1e-12);
+  EXPECT_EQ(r.cost, 1.0);
 }
 
 }  // namespace

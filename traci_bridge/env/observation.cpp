@@ -1,5 +1,7 @@
 #include "observation.hpp"
 
+#include "ttc.hpp"
+
 namespace lc {
 
 int target_lane(int ego_lane, int lanes) { return ego_lane + 1 < lanes ? ego_lane + 1 : ego_lane - 1; }
@@ -78,6 +80,20 @@ std::array<double, kStateDim> assemble_state(const Neighbours& neighbours, const
   s[kVEgo] = ego.speed_mps;
   s[kAEgo] = ego.accel_mps2;
   return s;
+}
+
+StepResult observe(const SumoReading& reading, int lanes, double missing_gap_m) {
+  StepResult r;
+  r.state = assemble_state(neighbours_of(reading, lanes), reading.ego, missing_gap_m);
+  r.ttc_leader_s = leader_ttc(r.state[kDF0], reading.ego.speed_mps, r.state[kVF0]);
+  r.ttc_follower_s = follower_ttc(r.state[kDR0], r.state[kVR0], reading.ego.speed_mps);
+  r.cost = ttc_cost(r.ttc_leader_s, r.ttc_follower_s);
+  r.ego_lane = reading.ego.lane;
+  r.ego_pos_m = reading.ego.pos_m;
+  r.ego_speed_mps = reading.ego.speed_mps;
+  r.accel_executed_mps2 = reading.ego.accel_mps2;
+  r.sim_time_s = reading.sim_time_s;
+  return r;
 }
 
 }  // namespace lc

@@ -78,4 +78,8 @@ Neighbours neighbours_of(const SumoReading& reading, int lanes);
 std::array<double, kStateDim> assemble_state(const Neighbours& neighbours, const EgoReading& ego,
                                              double missing_gap_m);
 
+// A step result's observation part from a reading: state, both TTCs, cost and the ego's info fields
+// (reward terms, flags and actions are left at their defaults).
+StepResult observe(const SumoReading& reading, int lanes, double missing_gap_m);
+
 }  // namespace lc

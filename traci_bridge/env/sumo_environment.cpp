@@ -52,25 +52,11 @@ struct SumoEnvironment::Impl {
   std::array<double, kStateDim> last_state{};  // state after the latest reset or step
   double prev_accel_mps2 = 0.0;      // a_{t-1}: executed acceleration of the previous step (0 after reset)
 
+  // This process's per-episode route file (pid and port keep several bridges apart in one work_dir).
   std::string route_file() const {
     return (std::filesystem::path(config.work_dir) /
             ("episode_" + std::to_string(::getpid()) + "_" + std::to_string(config.sumo_port) + ".rou.xml"))
         .string();
-  }
-
-  StepResult observe(const SumoReading& reading) {
-    StepResult r;
-    const Neighbours neighbours = neighbours_of(reading, config.layout.lanes);
-    r.state = assemble_state(neighbours, reading.ego, config.missing_gap_m);
-    r.ttc_leader_s = leader_ttc(r.state[kDF0], reading.ego.speed_mps, r.state[kVF0]);
-    r.ttc_follower_s = follower_ttc(r.state[kDR0], r.state[kVR0], reading.ego.speed_mps);
-    r.cost = ttc_cost(r.ttc_leader_s, r.ttc_follower_s);
-    r.ego_lane = reading.ego.lane;
-    r.ego_pos_m = reading.ego.pos_m;
-    r.ego_speed_mps = reading.ego.speed_mps;
-    r.accel_executed_mps2 = reading.ego.accel_mps2;
-    r.sim_time_s = reading.sim_time_s;
-    return r;
   }
 };
 
@@ -181,7 +167,7 @@ StepResult SumoEnvironment::reset(const ResetParams& params) {
   m.episode_start_s = m.last.sim_time_s;
   m.episode_step = 0;
   m.prev_accel_mps2 = 0.0;
-  StepResult r = m.observe(m.last);
+  StepResult r = observe(m.last, m.config.layout.lanes, m.config.missing_gap_m);
   r.accel_executed_mps2 = 0.0;
   r.state[kAEgo] = 0.0;
   r.lane_change_allowed = is_decision_step(0);
@@ -220,7 +206,7 @@ StepResult SumoEnvironment::step(const Action& action) {
     throw EnvError("sumo_error", "step: the ego left the simulation at t=" + std::to_string(m.last.sim_time_s) + " s");
   ++m.episode_step;
 
-  StepResult r = m.observe(m.last);
+  StepResult r = observe(m.last, m.config.layout.lanes, m.config.missing_gap_m);
   r.lane_change_commanded = lane_change;
   r.accel_commanded_mps2 = action.accel_mps2;
   r.lane_change_executed = m.last.ego.lane != lane_before;
