@@ -36,6 +36,15 @@ std::string fmt_double(double x) {
   return out;
 }
 
+std::string quoted(const std::string& text) {
+  std::string out;
+  out.reserve(text.size() + 2);
+  out.push_back('"');
+  out.append(text);
+  out.push_back('"');
+  return out;
+}
+
 double as_number(const toml::value& v) {
   if (v.is_integer()) return static_cast<double>(v.as_integer());
   if (v.is_floating()) return v.as_floating();
@@ -108,7 +117,7 @@ const std::vector<Field>& fields() {
     std::vector<Field> f;
     f.push_back({"agent", "algorithm", "\"pasac_pidlag\" or \"pasac\" (decides the defaults of every other key)",
                  [](TrainConfig& c, const toml::value& v) { c.agent.algorithm = agent::parse_algorithm(as_string(v)); },
-                 [](const TrainConfig& c) { return "\"" + agent::algorithm_name(c.agent.algorithm) + "\""; }});
+                 [](const TrainConfig& c) { return quoted(agent::algorithm_name(c.agent.algorithm)); }});
     f.push_back(number("agent", "gamma", "discount factor per 0.1 s step (0.99)", [](TrainConfig& c) -> double& { return c.agent.gamma; }));
     f.push_back(number("agent", "alpha", "fixed entropy temperature (0.2)", [](TrainConfig& c) -> double& { return c.agent.alpha; }));
     f.push_back(number("agent", "actor_lr", "Adam learning rate of the actor (1e-4)", [](TrainConfig& c) -> double& { return c.agent.actor_lr; }));
@@ -132,7 +141,7 @@ const std::vector<Field>& fields() {
     f.push_back(number("pid", "lambda_init", "lambda before the first update (0.001)", [](TrainConfig& c) -> double& { return c.agent.pid.lambda_init; }));
     f.push_back({"pid", "pid_form", "\"positional\" (Stooke et al., OmniSafe) or \"incremental\" (the paper's pseudocode)",
                  [](TrainConfig& c, const toml::value& v) { c.agent.pid.form = agent::parse_pid_form(as_string(v)); },
-                 [](const TrainConfig& c) { return "\"" + agent::pid_form_name(c.agent.pid.form) + "\""; }});
+                 [](const TrainConfig& c) { return quoted(agent::pid_form_name(c.agent.pid.form)); }});
     f.push_back(number("env", "density_veh_per_km", "training traffic density, veh/km (15)", [](TrainConfig& c) -> double& { return c.env.density_veh_per_km; }));
     f.push_back(boolean("env", "density_per_lane", "density counts vehicles per lane; false: both lanes together (true)", [](TrainConfig& c) -> bool& { return c.env.density_per_lane; }));
     f.push_back(number("env", "time_limit_s", "episode truncated after this much sim time, s (200)", [](TrainConfig& c) -> double& { return c.env.time_limit_s; }));
@@ -143,7 +152,7 @@ const std::vector<Field>& fields() {
                      throw std::invalid_argument("expected \"auto\", \"include\" or \"exclude\", got \"" + s + "\"");
                    c.env.reward_collision = s;
                  },
-                 [](const TrainConfig& c) { return "\"" + c.env.reward_collision + "\""; }});
+                 [](const TrainConfig& c) { return quoted(c.env.reward_collision); }});
     f.push_back(integer("train", "total_steps", "environment steps to train for (400000)", [](TrainConfig& c) -> std::int64_t& { return c.train.total_steps; }));
     f.push_back(integer("train", "seed", "run seed: networks, noise, replay sampling and episode seeds (1)", [](TrainConfig& c) -> std::uint64_t& { return c.train.seed; }));
     f.push_back(number("train", "updates_per_step", "gradient steps per environment step after learning_starts (1)", [](TrainConfig& c) -> double& { return c.train.updates_per_step; }));
