@@ -72,6 +72,18 @@ TEST_F(EpisodeTest, SameSeedSameTrajectoryBitForBitOtherSeedDifferent) {
   EXPECT_NE(a, c);
 }
 
+TEST_F(EpisodeTest, SameSeedSameTrajectoryInANewSumoProcess) {
+  start();
+  const auto a = run_episode(*env, 21);
+  env->close();
+  env.reset();
+  sumo.reset();
+  start();
+  const auto b = run_episode(*env, 21);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) ASSERT_EQ(a[k], b[k]) << "step " << k + 1;
+}
+
 TEST_F(EpisodeTest, ForcedCrashTerminatesOnTheStepSumoRegistersIt) {
   start();
   StepResult r = env->reset(params(5, 15.0));
