@@ -27,16 +27,13 @@ class Adam {
     const T b1 = static_cast<T>(beta1_), b2 = static_cast<T>(beta2_);
     const T one_minus_b1 = static_cast<T>(1.0 - beta1_), one_minus_b2 = static_cast<T>(1.0 - beta2_);
     const T eps = static_cast<T>(eps_);
-    T* p = params.data();
-    T* m = m_.data();
-    T* v = v_.data();
-    const T* g = grads.data();
-    const Eigen::Index n = params.size();
-    for (Eigen::Index i = 0; i < n; ++i) {
-      m[i] = b1 * m[i] + one_minus_b1 * g[i];
-      v[i] = b2 * v[i] + one_minus_b2 * g[i] * g[i];
-      p[i] -= step_size * (m[i] / (std::sqrt(v[i]) / sqrt_bc2 + eps));
-    }
+    auto p = params.array();
+    auto m = m_.array();
+    auto v = v_.array();
+    const auto g = grads.array();
+    m = b1 * m + one_minus_b1 * g;
+    v = b2 * v + one_minus_b2 * g.square();
+    p -= step_size * (m / (v.sqrt() / sqrt_bc2 + eps));
   }
 
   // First moments, (num_params).

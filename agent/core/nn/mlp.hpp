@@ -5,11 +5,13 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "nn/gemm.hpp"
 #include "rng.hpp"
 
 namespace lc::agent::nn {
@@ -110,42 +112,78 @@ class Mlp {
   }
 
   // Forward pass: x (in x batch) -> ws.output() (out x batch); ws must be sized for x.cols().
-  template <class Input>
-  void forward(const Eigen::MatrixBase<Input>& x, MlpWorkspace<T>& ws) const {
+  void forward(const Eigen::Ref<const Matrix<T>>& x, MlpWorkspace<T>& ws) const {
     const int layers = num_layers();
+    const int n = static_cast<int>(x.cols());
+    check_shapes(x, ws);
     for (int l = 0; l < layers; ++l) {
       Matrix<T>& out = ws.act[l];
-      out.colwise() = bias(l);
-      if (l == 0) out.noalias() += weight(l) * x;
-      else out.noalias() += weight(l) * ws.act[l - 1];
-      if (l + 1 < layers) out = out.cwiseMax(T(0));
+      const int rows = sizes_[l + 1], cols = sizes_[l];
+      const T* in = l == 0 ? x.data() : ws.act[l - 1].data();
+      const int ld_in = l == 0 ? static_cast<int>(x.outerStride()) : cols;
+      gemm(false, false, rows, n, cols, T(1), weight_ptr(l), rows, in, ld_in, T(0), out.data(), rows);
+      const T* b = params_.data() + bias_offset_[l];
+      const bool hidden = l + 1 < layers;
+      for (int j = 0; j < n; ++j) {
+        T* col = out.data() + static_cast<Eigen::Index>(j) * rows;
+        if (hidden) {
+          for (int r = 0; r < rows; ++r) col[r] = std::max(col[r] + b[r], T(0));
+        } else {
+          for (int r = 0; r < rows; ++r) col[r] += b[r];
+        }
+      }
     }
   }
 
   // Backward pass for weight gradients: from ws.output_grad() (out x batch) writes dLoss/dparams into
   // grads (num_params); x is the forward input (in x batch). No input gradient is formed.
-  template <class Input>
-  void backward_params(const Eigen::MatrixBase<Input>& x, MlpWorkspace<T>& ws, Vector<T>& grads) const {
+  void backward_params(const Eigen::Ref<const Matrix<T>>& x, MlpWorkspace<T>& ws, Vector<T>& grads) const {
+    const int n = static_cast<int>(x.cols());
+    check_shapes(x, ws);
     for (int l = num_layers() - 1; l >= 0; --l) {
-      if (l == 0) weight_of(grads, l).noalias() = ws.delta[l] * x.transpose();
-      else weight_of(grads, l).noalias() = ws.delta[l] * ws.act[l - 1].transpose();
-      bias_of(grads, l).noalias() = ws.delta[l].rowwise().sum();
-      if (l > 0) propagate_hidden(ws, l);
+      const int rows = sizes_[l + 1], cols = sizes_[l];
+      const T* in = l == 0 ? x.data() : ws.act[l - 1].data();
+      const int ld_in = l == 0 ? static_cast<int>(x.outerStride()) : cols;
+      const T* delta = ws.delta[l].data();
+      // dW (rows x cols) = delta (rows x n) in^T (n x cols).
+      gemm(false, true, rows, cols, n, T(1), delta, rows, in, ld_in, T(0), grads.data() + weight_offset_[l], rows);
+      // db = delta summed over samples.
+      T* db = grads.data() + bias_offset_[l];
+      for (int r = 0; r < rows; ++r) db[r] = T(0);
+      for (int j = 0; j < n; ++j) {
+        const T* col = delta + static_cast<Eigen::Index>(j) * rows;
+        for (int r = 0; r < rows; ++r) db[r] += col[r];
+      }
+      if (l > 0) propagate_hidden(ws, l, n);
     }
   }
 
   // Backward pass for one input row only: from ws.output_grad() writes dLoss/dx(row, :) into
   // row_grad (1 x batch). No weight gradients are formed.
   void backward_input_row(MlpWorkspace<T>& ws, int row, RowArray<T>& row_grad) const {
-    for (int l = num_layers() - 1; l > 0; --l) propagate_hidden(ws, l);
+    const int n = static_cast<int>(ws.delta[0].cols());
+    for (int l = num_layers() - 1; l > 0; --l) propagate_hidden(ws, l, n);
     row_grad.matrix().noalias() = weight(0).col(row).transpose() * ws.delta[0];
   }
 
  private:
-  // delta[l-1] = (W_l^T delta[l]) .* relu'(act[l-1]).
-  void propagate_hidden(MlpWorkspace<T>& ws, int l) const {
-    ws.delta[l - 1].noalias() = weight(l).transpose() * ws.delta[l];
-    ws.delta[l - 1].array() *= (ws.act[l - 1].array() > T(0)).template cast<T>();
+  // Throws std::invalid_argument when x or ws do not fit this network.
+  void check_shapes(const Eigen::Ref<const Matrix<T>>& x, const MlpWorkspace<T>& ws) const {
+    if (x.rows() != sizes_.front() || x.cols() != ws.batch || ws.act.size() + 1 != sizes_.size())
+      throw std::invalid_argument("Mlp: input (" + std::to_string(x.rows()) + " x " + std::to_string(x.cols()) +
+                                  ") or workspace (batch " + std::to_string(ws.batch) + ") does not fit the network (input " +
+                                  std::to_string(sizes_.front()) + ")");
+  }
+  const T* weight_ptr(int l) const { return params_.data() + weight_offset_[l]; }
+
+  // delta[l-1] (in x n) = (W_l^T delta[l]) .* relu'(act[l-1]).
+  void propagate_hidden(MlpWorkspace<T>& ws, int l, int n) const {
+    const int rows = sizes_[l + 1], cols = sizes_[l];
+    T* prev = ws.delta[l - 1].data();
+    gemm(true, false, cols, n, rows, T(1), weight_ptr(l), rows, ws.delta[l].data(), rows, T(0), prev, cols);
+    const T* act = ws.act[l - 1].data();
+    const Eigen::Index size = static_cast<Eigen::Index>(cols) * n;
+    for (Eigen::Index i = 0; i < size; ++i) prev[i] = act[i] > T(0) ? prev[i] : T(0);
   }
 
   std::vector<int> sizes_;                    // {in, hidden..., out}

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# PASAC-PIDLag gradient steps/s of agent_core against the PyTorch reference, one thread each, in the same run;
+# then the resident memory of an agent with a full 1e6-transition replay buffer.
+# usage: bench/agent/run.sh [--rounds N] [--updates N]   (build dir: $BUILD_DIR, default <repo>/build-agent)
+# Last line: bench agent: agent_updates_per_s=X torch_updates_per_s=Y ratio=R rss_mb_full_buffer=M
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+repo="$(cd "$here/../.." && pwd)"
+build="${BUILD_DIR:-$repo/build-agent}"
+rounds=3
+updates=300
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --rounds) rounds="$2"; shift 2 ;;
+    --updates) updates="$2"; shift 2 ;;
+    *) echo "usage: bench/agent/run.sh [--rounds N] [--updates N]" >&2; exit 2 ;;
+  esac
+done
+reference="$repo/../shared/reference/torch_pasac_update.py"
+[[ -f "$reference" ]] || { echo "bench agent: reference script not found: $reference" >&2; exit 1; }
+if [[ ! -x "$build/bench/agent/agent_update_bench" ]]; then
+  cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+fi
+cmake --build "$build" --target agent_update_bench >/dev/null
+bench="$build/bench/agent/agent_update_bench"
+export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
+
+# Alternate the two programs; keep each one's best round (the machine is shared, noise only slows things down).
+best_agent=0
+best_torch=0
+for ((r = 1; r <= rounds; ++r)); do
+  line="$("$bench" --updates "$updates")"
+  echo "round $r agent: $line"
+  a="$(sed -n 's/.*agent_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$line")"
+  line="$(/usr/bin/python3 "$reference" --threads 1 --updates "$updates")"
+  echo "round $r torch: $line"
+  t="$(sed -n 's/.*torch_pasac_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$line")"
+  best_agent="$(awk -v x="$a" -v y="$best_agent" 'BEGIN { print (x > y) ? x : y }')"
+  best_torch="$(awk -v x="$t" -v y="$best_torch" 'BEGIN { print (x > y) ? x : y }')"
+done
+mem_line="$("$bench" --fill-buffer)"
+echo "full buffer: $mem_line"
+rss="$(sed -n 's/.*rss_mb_full_buffer=\([0-9.]*\).*/\1/p' <<<"$mem_line")"
+ratio="$(awk -v a="$best_agent" -v t="$best_torch" 'BEGIN { printf "%.2f", a / t }')"
+echo "machine: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "bench agent: agent_updates_per_s=$best_agent torch_updates_per_s=$best_torch ratio=$ratio rss_mb_full_buffer=$rss"
