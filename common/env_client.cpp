@@ -8,6 +8,7 @@
 
 #include "frame.hpp"
 #include "json_codec.hpp"
+#include "step_reply_text.hpp"
 
 namespace lc {
 
@@ -39,8 +40,8 @@ struct EnvClient::Impl {
     if (ec) connection_lost("sending a request failed: " + ec.message());
   }
 
-  // Reads one reply frame and parses it; throws on an error reply.
-  nlohmann::json receive() {
+  // Reads one reply frame into in_payload.
+  void receive_payload() {
     std::uint8_t header[kFrameHeaderBytes];
     boost::system::error_code ec;
     asio::read(socket, asio::buffer(header), ec);
@@ -53,6 +54,10 @@ struct EnvClient::Impl {
     in_payload.resize(n);
     asio::read(socket, asio::buffer(in_payload.data(), n), ec);
     if (ec) connection_lost("reply truncated: " + ec.message());
+  }
+
+  // Parses in_payload; throws on an error reply.
+  nlohmann::json parse_reply() {
     nlohmann::json reply = nlohmann::json::parse(in_payload, nullptr, false);
     if (reply.is_discarded() || !reply.is_object())
       throw EnvError("bad_reply", "bridge at " + address + " sent a reply that is not a JSON object");
@@ -74,7 +79,16 @@ struct EnvClient::Impl {
     out_frame.assign(kFrameHeaderBytes, '\0');
     out_frame += req.dump();
     send_prepared();
-    return receive();
+    receive_payload();
+    return parse_reply();
+  }
+
+  // Reads a reset/step reply: one pass when it is an ok reply, the tree decoder (precise errors) if not.
+  StepResult receive_step_result() {
+    receive_payload();
+    StepResult result;
+    if (try_read_step_reply(in_payload, result)) return result;
+    return step_result_from_json(parse_reply());
   }
 };
 
@@ -114,14 +128,17 @@ EnvSpec EnvClient::spec() {
 }
 
 StepResult EnvClient::reset(const ResetParams& params) {
-  return step_result_from_json(impl_->request(reset_request(params)));
+  impl_->out_frame.assign(kFrameHeaderBytes, '\0');
+  impl_->out_frame += reset_request(params).dump();
+  impl_->send_prepared();
+  return impl_->receive_step_result();
 }
 
 StepResult EnvClient::step(const Action& action) {
   impl_->out_frame.assign(kFrameHeaderBytes, '\0');
   write_step_request(impl_->out_frame, action);
   impl_->send_prepared();
-  return step_result_from_json(impl_->receive());
+  return impl_->receive_step_result();
 }
 
 void EnvClient::close() {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "json_codec.hpp"
+#include "step_reply_text.hpp"
 
 namespace lc {
 
@@ -81,7 +82,9 @@ Reply RequestHandler::dispatch(std::string_view payload) {
     }
     episode_running_ = !(result.terminated || result.truncated);
     ego_driven_by_sumo_ = params.ego_driver == EgoDriver::kSumo;
-    return Reply{step_result_to_json(result, "reset").dump(), false};
+    Reply reply;
+    write_step_reply(reply.payload, result, "reset");
+    return reply;
   }
   // step
   if (!episode_running_)
@@ -101,7 +104,9 @@ Reply RequestHandler::dispatch(std::string_view payload) {
   }
   ++steps_served_;
   if (result.terminated || result.truncated) episode_running_ = false;
-  return Reply{step_result_to_json(result, "step").dump(), false};
+  Reply reply;
+  write_step_reply(reply.payload, result, "step");
+  return reply;
 }
 
 }  // namespace lc
