@@ -97,8 +97,10 @@ class PasacLearner {
   void reserve(int batch) {
     if (batch == batch_) return;
     batch_ = batch;
-    for (auto* ws : {&ws_actor_, &ws_actor_next_}) ws->resize(actor.sizes(), batch);
-    for (auto* ws : {&ws_q1_, &ws_q2_, &ws_qc_, &ws_t1_, &ws_t2_, &ws_tc_}) ws->resize(q1.sizes(), batch);
+    ws_actor_.resize(actor.sizes(), batch);
+    ws_q1_.resize(q1.sizes(), batch);  // its hidden deltas serve every critic's backward pass
+    ws_q2_.resize(q1.sizes(), batch, false);
+    ws_qc_.resize(q1.sizes(), batch, false);
     critic_in_.resize(config_.state_dim + 1, batch);
     critic_in_next_.resize(config_.state_dim + 1, batch);
     pol_.resize(batch);
@@ -115,15 +117,18 @@ class PasacLearner {
     const T alpha = static_cast<T>(config_.alpha), gamma = static_cast<T>(config_.gamma);
     const bool cost = config_.uses_cost();
     // Targets: a' ~ pi(.|s'), exact expectation over the discrete action, mask at s'.
-    actor.forward(batch.next_state, ws_actor_next_);
-    evaluate_policy(ws_actor_next_.output(), next_noise, batch.next_allowed, heads_, pol_next_);
+    actor.forward(batch.next_state, ws_actor_);
+    evaluate_policy(ws_actor_.output(), next_noise, batch.next_allowed, heads_, pol_next_);
     critic_in_next_.topRows(sd) = batch.next_state;
     write_action_feature(pol_next_, critic_in_next_);
-    q1_target.forward(critic_in_next_, ws_t1_);
-    q2_target.forward(critic_in_next_, ws_t2_);
-    if (cost) qc_target.forward(critic_in_next_, ws_tc_);
-    const Matrix& t1 = ws_t1_.output();
-    const Matrix& t2 = ws_t2_.output();
+    // The targets borrow the online critics' workspaces (only their outputs are kept), keeping the
+    // working set small.
+    q1_target.forward(critic_in_next_, ws_q1_);
+    q2_target.forward(critic_in_next_, ws_q2_);
+    if (cost) qc_target.forward(critic_in_next_, ws_qc_);
+    const Matrix& t1 = ws_q1_.output();
+    const Matrix& t2 = ws_q2_.output();
+    const Matrix& tc = ws_qc_.output();
     for (int i = 0; i < n; ++i) {
       const T m0 = std::min(t1(0, i), t2(0, i)), m1 = std::min(t1(1, i), t2(1, i));
       const T v = pol_next_.p0(i) * (m0 - alpha * pol_next_.logp0(i)) + pol_next_.p1(i) * (m1 - alpha * pol_next_.logp1(i)) -
@@ -131,7 +136,6 @@ class PasacLearner {
       const T not_done = T(1) - batch.terminated(i);
       target_(i) = batch.reward(i) + gamma * not_done * v;
       if (cost) {
-        const Matrix& tc = ws_tc_.output();
         target_cost_(i) = batch.cost(i) + gamma * not_done * (pol_next_.p0(i) * tc(0, i) + pol_next_.p1(i) * tc(1, i));
       }
     }
@@ -207,11 +211,11 @@ class PasacLearner {
       ga(3, i) = free ? w * p[1] * (h[1] - mean_h) : T(0);
     }
     // Back-propagate the critics to their action row only.
-    q1.backward_input_row(ws_q1_, sd, grad_feat_);
-    q2.backward_input_row(ws_q2_, sd, grad_part_);
+    q1.backward_input_row(ws_q1_, sd, grad_feat_, &ws_q1_);
+    q2.backward_input_row(ws_q2_, sd, grad_part_, &ws_q1_);
     grad_feat_ += grad_part_;
     if (cost) {
-      qc.backward_input_row(ws_qc_, sd, grad_part_);
+      qc.backward_input_row(ws_qc_, sd, grad_part_, &ws_q1_);
       grad_feat_ += grad_part_;
     }
     const T feat_scale = config_.critic_action_scaled ? T(1) : static_cast<T>(config_.accel_scale);
@@ -299,15 +303,14 @@ class PasacLearner {
     }
     loss = sum_sq / n;
     q_mean = sum_q / n;
-    net.backward_params(critic_in_, ws, grad);
+    net.backward_params(critic_in_, ws, grad, &ws_q1_);
   }
 
   PasacConfig config_;    // settings
   HeadConstants heads_;   // clamp and squash constants
   int batch_ = 0;         // batch size the buffers hold
-  nn::MlpWorkspace<T> ws_actor_, ws_actor_next_;  // actor at s and at s'
-  nn::MlpWorkspace<T> ws_q1_, ws_q2_, ws_qc_;     // online critics (critic step, then actor step)
-  nn::MlpWorkspace<T> ws_t1_, ws_t2_, ws_tc_;     // target critics at s'
+  nn::MlpWorkspace<T> ws_actor_;               // actor at s' (critic step), then at s (actor step)
+  nn::MlpWorkspace<T> ws_q1_, ws_q2_, ws_qc_;  // target critics at s', online critics (critic step, actor step)
   Matrix critic_in_;       // [s; action feature], (state_dim+1 x batch)
   Matrix critic_in_next_;  // [s'; action feature of a'], (state_dim+1 x batch)
   PolicySample<T> pol_, pol_next_;  // policy at s and at s'

@@ -30,14 +30,16 @@ struct MlpWorkspace {
   std::vector<Matrix<T>> delta;  // delta[l]: dLoss/d(pre-activation of layer l), (sizes[l+1] x batch)
   int batch = 0;                 // number of columns the buffers hold
 
-  // Allocates buffers for an MLP with these layer sizes and this many samples.
-  void resize(const std::vector<int>& sizes, int batch_size) {
+  // Allocates buffers for an MLP with these layer sizes and this many samples. Without hidden_deltas only
+  // the output gradient is allocated: backward passes then take the hidden deltas from a shared scratch.
+  void resize(const std::vector<int>& sizes, int batch_size, bool hidden_deltas = true) {
     const std::size_t layers = sizes.size() - 1;
     act.resize(layers);
     delta.resize(layers);
     for (std::size_t l = 0; l < layers; ++l) {
       act[l].resize(sizes[l + 1], batch_size);
-      delta[l].resize(sizes[l + 1], batch_size);
+      if (hidden_deltas || l + 1 == layers) delta[l].resize(sizes[l + 1], batch_size);
+      else delta[l].resize(0, 0);
     }
     batch = batch_size;
   }
@@ -136,15 +138,17 @@ class Mlp {
   }
 
   // Backward pass for weight gradients: from ws.output_grad() (out x batch) writes dLoss/dparams into
-  // grads (num_params); x is the forward input (in x batch). No input gradient is formed.
-  void backward_params(const Eigen::Ref<const Matrix<T>>& x, MlpWorkspace<T>& ws, Vector<T>& grads) const {
+  // grads (num_params); x is the forward input (in x batch). No input gradient is formed. Hidden deltas
+  // go to scratch's buffers if given (a workspace of the same shape), else to ws's own.
+  void backward_params(const Eigen::Ref<const Matrix<T>>& x, MlpWorkspace<T>& ws, Vector<T>& grads,
+                       MlpWorkspace<T>* scratch = nullptr) const {
     const int n = static_cast<int>(x.cols());
     check_shapes(x, ws);
     for (int l = num_layers() - 1; l >= 0; --l) {
       const int rows = sizes_[l + 1], cols = sizes_[l];
       const T* in = l == 0 ? x.data() : ws.act[l - 1].data();
       const int ld_in = l == 0 ? static_cast<int>(x.outerStride()) : cols;
-      const T* delta = ws.delta[l].data();
+      const T* delta = delta_of(ws, scratch, l).data();
       // dW (rows x cols) = delta (rows x n) in^T (n x cols).
       gemm(false, true, rows, cols, n, T(1), delta, rows, in, ld_in, T(0), grads.data() + weight_offset_[l], rows);
       // db = delta summed over samples.
@@ -154,16 +158,16 @@ class Mlp {
         const T* col = delta + static_cast<Eigen::Index>(j) * rows;
         for (int r = 0; r < rows; ++r) db[r] += col[r];
       }
-      if (l > 0) propagate_hidden(ws, l, n);
+      if (l > 0) propagate_hidden(ws, scratch, l, n);
     }
   }
 
   // Backward pass for one input row only: from ws.output_grad() writes dLoss/dx(row, :) into
-  // row_grad (1 x batch). No weight gradients are formed.
-  void backward_input_row(MlpWorkspace<T>& ws, int row, RowArray<T>& row_grad) const {
-    const int n = static_cast<int>(ws.delta[0].cols());
-    for (int l = num_layers() - 1; l > 0; --l) propagate_hidden(ws, l, n);
-    row_grad.matrix().noalias() = weight(0).col(row).transpose() * ws.delta[0];
+  // row_grad (1 x batch). No weight gradients are formed. Hidden deltas as in backward_params.
+  void backward_input_row(MlpWorkspace<T>& ws, int row, RowArray<T>& row_grad, MlpWorkspace<T>* scratch = nullptr) const {
+    const int n = ws.batch;
+    for (int l = num_layers() - 1; l > 0; --l) propagate_hidden(ws, scratch, l, n);
+    row_grad.matrix().noalias() = weight(0).col(row).transpose() * delta_of(ws, scratch, 0);
   }
 
  private:
@@ -176,11 +180,17 @@ class Mlp {
   }
   const T* weight_ptr(int l) const { return params_.data() + weight_offset_[l]; }
 
+  // Delta buffer of layer l: the output gradient is always ws's; hidden ones scratch's if given.
+  Matrix<T>& delta_of(MlpWorkspace<T>& ws, MlpWorkspace<T>* scratch, int l) const {
+    if (scratch == nullptr || l == num_layers() - 1) return ws.delta[l];
+    return scratch->delta[l];
+  }
+
   // delta[l-1] (in x n) = (W_l^T delta[l]) .* relu'(act[l-1]).
-  void propagate_hidden(MlpWorkspace<T>& ws, int l, int n) const {
+  void propagate_hidden(MlpWorkspace<T>& ws, MlpWorkspace<T>* scratch, int l, int n) const {
     const int rows = sizes_[l + 1], cols = sizes_[l];
-    T* prev = ws.delta[l - 1].data();
-    gemm(true, false, cols, n, rows, T(1), weight_ptr(l), rows, ws.delta[l].data(), rows, T(0), prev, cols);
+    T* prev = delta_of(ws, scratch, l - 1).data();
+    gemm(true, false, cols, n, rows, T(1), weight_ptr(l), rows, delta_of(ws, scratch, l).data(), rows, T(0), prev, cols);
     const T* act = ws.act[l - 1].data();
     const Eigen::Index size = static_cast<Eigen::Index>(cols) * n;
     for (Eigen::Index i = 0; i < size; ++i) prev[i] = act[i] > T(0) ? prev[i] : T(0);
