@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
   app.add_flag("--sublane", env_config.sublane, "sublane model: --lateral-resolution 0.8 (lane changes take time)");
   app.add_option("--work-dir", env_config.work_dir,
                  "directory for per-episode route files (default: $TMPDIR/traci_bridge_<port>)");
+  app.add_option("--sumo-arg", env_config.extra_sumo_args,
+                 "extra SUMO option appended on every reset's load (repeat it; e.g. --sumo-arg=--xml-validation "
+                 "--sumo-arg=never)");
   app.add_option("--sumo-connect-retries", env_config.connect_retries,
                  "TraCI connection attempts, 1 s apart, before giving up")
       ->capture_default_str()
