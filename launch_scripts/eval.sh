@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Evaluates policies and SUMO's own driver (SPEC section 5): starts SUMO + traci_bridge pairs (--bridges,
+# default 2: episodes are shared out), runs `agent eval`, writes eval.csv, eval.md, eval_episodes.csv,
+# traces/ and the episode plots into --out, and stops everything on exit or Ctrl-C.
+# Usage:
+#   launch_scripts/eval.sh [--policy LABEL=PATH ...] [--no-sumo-driver] [--out results] [--bridges 2]
+#                          [--gui] [--sublane] [agent eval args, e.g. --episodes 20 --densities 10,15,18]
+#                          [-- sumo args...]
+# Without --policy it evaluates the committed policies results/policies/pasac_pidlag.lcp and pasac.lcp.
+set -euo pipefail
+here="$(dirname "${BASH_SOURCE[0]}")"
+source "$here/lib.sh"
+source "$here/stack.sh"
+
+bridges=2
+gui=0
+sumo_driver=1
+out="$lc_root/results"
+policies=()
+bridge_args=()
+sumo_args=()
+eval_args=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --policy) policies+=("$2"); shift ;;
+    --no-sumo-driver) sumo_driver=0 ;;
+    --out) out="$2"; shift ;;
+    --bridges) bridges="$2"; shift ;;
+    --gui) gui=1; bridges=1 ;;
+    --sublane) bridge_args+=(--sublane) ;;
+    --) shift; sumo_args=("$@"); break ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    *) eval_args+=("$1") ;;
+  esac
+  shift
+done
+[[ "$bridges" =~ ^[1-8]$ ]] || lc_die "--bridges must be 1..8, got '$bridges'"
+if [ ${#policies[@]} -eq 0 ]; then
+  for name in pasac_pidlag pasac; do
+    f="$lc_root/results/policies/$name.lcp"
+    if [ -f "$f" ]; then policies+=("$name=$f"); fi
+  done
+  [ ${#policies[@]} -gt 0 ] || [ "$sumo_driver" = 1 ] || lc_die "no --policy given and no committed policies in results/policies/"
+fi
+
+lc_ensure_built
+mkdir -p "$out"
+bridge_flags=()
+for i in $(seq "$bridges"); do
+  lc_start_stack "$out/logs/stack$i" "$gui" bridge_args sumo_args
+  bridge_flags+=(--bridge "127.0.0.1:$lc_stack_bridge_port")
+done
+cmd=("$(lc_build_dir)/bin/agent" eval "${bridge_flags[@]}" --out "$out")
+for p in "${policies[@]}"; do cmd+=(--policy "$p"); done
+if [ "$sumo_driver" = 1 ]; then cmd+=(--sumo-driver); fi
+cmd+=("${eval_args[@]}")
+lc_log "${cmd[*]}"
+"${cmd[@]}" &
+wait "$!"
+lc_log "done: $out/eval.csv, $out/eval.md"
+"$here/plots.sh" --eval "$out" || lc_log "plots skipped (see above)"

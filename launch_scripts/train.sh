@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Trains PASAC-PIDLag (default) or PASAC with the paper's settings: starts SUMO + traci_bridge (one pair per
+# --bridges), runs `agent train`, stops everything on exit or Ctrl-C (the agent saves a checkpoint first).
+# Usage:
+#   launch_scripts/train.sh [--algorithm pasac_pidlag|pasac] [--quick] [--bridges 1] [--gui] [--sublane]
+#                           [agent train args...] [-- sumo args...]
+#   --quick      a short run: 20,000 steps, learning from step 2,000 (the full run is 400,000 steps)
+#   --runs-dir   where run folders go (default runs/)
+#   agent train args, e.g. --seed 2 --run-name my_run --set pid.pid_form=incremental --resume runs/NAME
+# The run folder is runs/<algorithm>_s<seed> unless --run-name is given; SUMO and bridge logs go to
+# <run folder>/stack<i>/.
+set -euo pipefail
+here="$(dirname "${BASH_SOURCE[0]}")"
+source "$here/lib.sh"
+source "$here/stack.sh"
+
+algorithm=pasac_pidlag
+bridges=1
+gui=0
+quick=0
+bridge_args=()
+sumo_args=()
+agent_args=()
+run_name=""
+runs_dir="$lc_root/runs"
+resume=""
+seed=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --algorithm) algorithm="$2"; shift ;;
+    --bridges) bridges="$2"; shift ;;
+    --gui) gui=1 ;;
+    --quick) quick=1 ;;
+    --sublane) bridge_args+=(--sublane) ;;
+    --run-name) run_name="$2"; shift ;;
+    --runs-dir) runs_dir="$2"; shift ;;
+    --resume) resume="$2"; shift ;;
+    --seed) seed="$2"; shift ;;
+    --) shift; sumo_args=("$@"); break ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    *) agent_args+=("$1") ;;
+  esac
+  shift
+done
+case "$algorithm" in pasac|pasac_pidlag) ;; *) lc_die "--algorithm must be pasac or pasac_pidlag, got '$algorithm'" ;; esac
+[[ "$bridges" =~ ^[1-8]$ ]] || lc_die "--bridges must be 1..8, got '$bridges'"
+
+lc_ensure_built
+agent_pid=""
+if [ -z "$run_name" ]; then
+  run_name="${algorithm}_s${seed}"
+  if [ "$quick" = 1 ]; then run_name="${run_name}_quick"; fi
+fi
+run_dir="${resume:-$runs_dir/$run_name}"
+if [ -z "$resume" ] && [ -e "$run_dir/checkpoints/latest.ckpt" ]; then
+  lc_die "$run_dir already holds a run: continue it with --resume $run_dir, or pick --run-name"
+fi
+mkdir -p "$run_dir"
+bridge_flags=()
+for i in $(seq "$bridges"); do
+  lc_start_stack "$run_dir/stack$i" "$gui" bridge_args sumo_args
+  bridge_flags+=(--bridge "127.0.0.1:$lc_stack_bridge_port")
+done
+
+cmd=("$(lc_build_dir)/bin/agent" train "${bridge_flags[@]}")
+if [ -n "$resume" ]; then
+  cmd+=(--resume "$resume")
+else
+  cmd+=(--config "$lc_root/configs/$algorithm.toml" --seed "$seed" --runs-dir "$(dirname "$run_dir")" --run-name "$(basename "$run_dir")")
+fi
+if [ "$quick" = 1 ]; then cmd+=(--total-steps 20000 --set agent.learning_starts=2000); fi
+cmd+=("${agent_args[@]}")
+lc_log "${cmd[*]}"
+status=0
+# In the background so a Ctrl-C reaches the agent (it saves a checkpoint) before the trap stops the stacks.
+agent_pid=""
+trap 'lc_log "interrupted"; if [ -n "$agent_pid" ]; then kill -INT "$agent_pid" 2>/dev/null; wait "$agent_pid" || true; fi; exit 130' INT TERM
+"${cmd[@]}" &
+agent_pid=$!
+wait "$agent_pid" || status=$?
+if [ "$status" -eq 0 ]; then lc_log "done: run folder $run_dir (policy $run_dir/policy.lcp)"; fi
+exit "$status"

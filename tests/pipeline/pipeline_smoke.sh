@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Smoke test of the whole pipeline with real processes: launch_scripts/train.sh (SUMO + traci_bridge +
+# agent train, a tiny budget), a resume, then launch_scripts/eval.sh (policy + SUMO's own driver), and the
+# files each must leave. Usage: pipeline_smoke.sh BUILD_DIR
+set -euo pipefail
+build_dir="$1"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+export LC_BUILD_DIR="$build_dir"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+small=(--set agent.learning_starts=300 --set agent.batch_size=32 --set agent.buffer_capacity=5000
+       --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]"
+       --set train.log_every_steps=200 --set train.checkpoint_every_steps=500)
+
+"$root/launch_scripts/train.sh" --runs-dir "$tmp/runs" --run-name smoke --total-steps 1000 "${small[@]}"
+run="$tmp/runs/smoke"
+for f in config.toml progress.csv episodes.csv train.log checkpoints/latest.ckpt checkpoints/step_000000500.ckpt policy.lcp; do
+  [ -s "$run/$f" ] || fail "training left no $run/$f"
+done
+grep -q '^total_steps = 1000$' "$run/config.toml" || fail "config.toml does not hold the override total_steps = 1000"
+head -1 "$run/progress.csv" | grep -q 'charts/episodic_return.*losses/qf1_loss.*lagrangian/lambda' || fail "progress.csv header"
+[ "$(tail -n +2 "$run/progress.csv" | wc -l)" -eq 5 ] || fail "progress.csv should have 5 rows (every 200 of 1000 steps)"
+[ "$(tail -n +2 "$run/episodes.csv" | wc -l)" -ge 1 ] || fail "episodes.csv has no finished episode"
+last_lambda="$(tail -1 "$run/progress.csv" | awk -F, '{print $(NF-1)}')"
+awk -v l="$last_lambda" 'BEGIN { exit !(l > 0.001) }' || fail "lambda did not rise above its initial 0.001 (got $last_lambda)"
+
+# Resume to 1400 steps: the step counter continues, rows are appended.
+"$root/launch_scripts/train.sh" --resume "$run" --total-steps 1400
+[ "$(tail -1 "$run/progress.csv" | cut -d, -f1)" -eq 1400 ] || fail "resume did not continue to step 1400"
+grep -q 'resumed .* at env step 1000' "$run/train.log" || fail "train.log does not record the resume at step 1000"
+
+"$root/launch_scripts/eval.sh" --bridges 1 --policy "smoke=$run/policy.lcp" --episodes 2 --densities 15 --out "$tmp/eval" \
+  --set eval.trace_episodes=2
+head -1 "$tmp/eval/eval.csv" | grep -qx 'density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes' \
+  || fail "eval.csv header"
+grep -q '^15,smoke,2,' "$tmp/eval/eval.csv" || fail "eval.csv has no row for the policy"
+grep -q '^15,sumo,2,' "$tmp/eval/eval.csv" || fail "eval.csv has no row for SUMO's driver"
+grep -q '| 15 | sumo | ours | 2 |' "$tmp/eval/eval.md" || fail "eval.md table"
+[ "$(tail -n +2 "$tmp/eval/eval_episodes.csv" | wc -l)" -eq 4 ] || fail "eval_episodes.csv should list 4 episodes"
+[ -s "$tmp/eval/traces/smoke_d15.csv" ] && [ -s "$tmp/eval/traces/sumo_d15.csv" ] || fail "traces missing"
+[ -s "$tmp/eval/plots/smoke_d15_first.png" ] && [ -s "$tmp/eval/plots/sumo_d15_first.png" ] || fail "episode plots missing"
+"$root/launch_scripts/plots.sh" --train "smoke=$run" --out "$tmp/plots"
+[ -s "$tmp/plots/training_curves.png" ] || fail "no training curve drawn"
+echo "pipeline smoke test passed"
