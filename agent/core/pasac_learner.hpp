@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "hybrid_policy.hpp"
 #include "nn/adam.hpp"
@@ -106,6 +107,10 @@ class PasacLearner {
     pol_.resize(batch);
     pol_next_.resize(batch);
     for (auto* row : {&target_, &target_cost_, &grad_feat_, &grad_part_}) row->resize(batch);
+    for (int t = 0; t < 2; ++t) {
+      twin_cols_[t].resize(static_cast<std::size_t>(batch));
+      twin_grad_[t].resize(2, batch);
+    }
   }
 
   // Critic losses for this batch; writes q1_grad, q2_grad (and qc_grad for PIDLag). next_noise (1 x batch)
@@ -173,24 +178,23 @@ class PasacLearner {
     if (cost) qc.forward(critic_in_, ws_qc_);
     const Matrix& o1 = ws_q1_.output();
     const Matrix& o2 = ws_q2_.output();
-    Matrix& g1 = ws_q1_.output_grad();
-    Matrix& g2 = ws_q2_.output_grad();
     Matrix& gc = ws_qc_.output_grad();
     Matrix& ga = ws_actor_.output_grad();
     ActorStats stats;
     double sum_r = 0.0, sum_c = 0.0, sum_logp = 0.0, sum_ent = 0.0, sum_std = 0.0;
+    int m1 = 0, m2 = 0;  // samples whose gradient reaches Q1 / Q2 (the smaller twin, p_d > 0)
     for (int i = 0; i < n; ++i) {
       const T p[2] = {pol_.p0(i), pol_.p1(i)};
       const T logp[2] = {pol_.logp0(i), pol_.logp1(i)};
-      T h[2];
+      T h[2], g1[2], g2[2];
       T lr = alpha * pol_.logp_c(i), lcost = T(0);
       for (int d = 0; d < 2; ++d) {
         const bool first_is_min = o1(d, i) <= o2(d, i);
         const T qmin = first_is_min ? o1(d, i) : o2(d, i);
         lr += p[d] * (alpha * logp[d] - qmin);
         // dLoss/dQ: -w p_d on the smaller twin, w lambda p_d on the cost critic.
-        g1(d, i) = first_is_min ? -w * p[d] : T(0);
-        g2(d, i) = first_is_min ? T(0) : -w * p[d];
+        g1[d] = first_is_min ? -w * p[d] : T(0);
+        g2[d] = first_is_min ? T(0) : -w * p[d];
         h[d] = alpha * logp[d] - qmin;
         if (cost) {
           const T qcv = ws_qc_.output()(d, i);
@@ -198,6 +202,18 @@ class PasacLearner {
           gc(d, i) = w * lam * p[d];
           h[d] += lam * qcv;
         }
+      }
+      if (g1[0] != T(0) || g1[1] != T(0)) {
+        twin_cols_[0][static_cast<std::size_t>(m1)] = i;
+        twin_grad_[0](0, m1) = g1[0];
+        twin_grad_[0](1, m1) = g1[1];
+        ++m1;
+      }
+      if (g2[0] != T(0) || g2[1] != T(0)) {
+        twin_cols_[1][static_cast<std::size_t>(m2)] = i;
+        twin_grad_[1](0, m2) = g2[0];
+        twin_grad_[1](1, m2) = g2[1];
+        ++m2;
       }
       sum_r += static_cast<double>(lr);
       sum_c += static_cast<double>(lcost);
@@ -210,10 +226,11 @@ class PasacLearner {
       ga(2, i) = free ? w * p[0] * (h[0] - mean_h) : T(0);
       ga(3, i) = free ? w * p[1] * (h[1] - mean_h) : T(0);
     }
-    // Back-propagate the critics to their action row only.
-    q1.backward_input_row(ws_q1_, sd, grad_feat_, &ws_q1_);
-    q2.backward_input_row(ws_q2_, sd, grad_part_, &ws_q1_);
-    grad_feat_ += grad_part_;
+    // Back-propagate the critics to their action row only; each twin only over the samples where it is
+    // the minimum (with masked samples, usually one twin per sample).
+    grad_feat_.setZero();
+    q1.backward_input_row_columns(ws_q1_, twin_cols_[0].data(), m1, twin_grad_[0].data(), ws_q1_, sd, grad_feat_);
+    q2.backward_input_row_columns(ws_q2_, twin_cols_[1].data(), m2, twin_grad_[1].data(), ws_q1_, sd, grad_feat_);
     if (cost) {
       qc.backward_input_row(ws_qc_, sd, grad_part_, &ws_q1_);
       grad_feat_ += grad_part_;
@@ -318,6 +335,8 @@ class PasacLearner {
   Row target_cost_;        // y_c, (1 x batch)
   Row grad_feat_;          // dLoss/d(critic action input), (1 x batch)
   Row grad_part_;          // one critic's share of grad_feat_, (1 x batch)
+  std::vector<int> twin_cols_[2];  // samples whose actor gradient reaches Q1 / Q2, (<= batch)
+  Matrix twin_grad_[2];            // their dLoss/dQ, packed, (2 x batch)
 };
 
 }  // namespace lc::agent

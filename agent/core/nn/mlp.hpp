@@ -162,6 +162,36 @@ class Mlp {
     }
   }
 
+  // Backward pass for one input row and a subset of the samples: ws holds a forward pass over all samples,
+  // cols[0..m) names the samples, out_grad (out x m, leading dim out) their dLoss/d(output). Adds
+  // dLoss/dx(row, cols[j]) to row_grad(cols[j]). Hidden deltas use the first m columns of scratch's
+  // buffers. No weight gradients; samples whose output gradient is zero cost nothing.
+  void backward_input_row_columns(const MlpWorkspace<T>& ws, const int* cols, int m, const T* out_grad,
+                                  MlpWorkspace<T>& scratch, int row, RowArray<T>& row_grad) const {
+    if (m == 0) return;
+    const T* upper = out_grad;
+    for (int l = num_layers() - 1; l > 0; --l) {
+      const int rows = sizes_[l + 1], width = sizes_[l];
+      T* prev = scratch.delta[l - 1].data();
+      gemm(true, false, width, m, rows, T(1), weight_ptr(l), rows, upper, rows, T(0), prev, width);
+      const T* act = ws.act[l - 1].data();
+      for (int j = 0; j < m; ++j) {
+        const T* a = act + static_cast<Eigen::Index>(cols[j]) * width;
+        T* p = prev + static_cast<Eigen::Index>(j) * width;
+        for (int r = 0; r < width; ++r) p[r] = a[r] > T(0) ? p[r] : T(0);
+      }
+      upper = prev;
+    }
+    const int width0 = sizes_[1];
+    const T* w0 = weight_ptr(0) + static_cast<Eigen::Index>(row) * width0;  // column `row` of W_0
+    for (int j = 0; j < m; ++j) {
+      const T* d = upper + static_cast<Eigen::Index>(j) * width0;
+      T sum = T(0);
+      for (int r = 0; r < width0; ++r) sum += w0[r] * d[r];
+      row_grad(cols[j]) += sum;
+    }
+  }
+
   // Backward pass for one input row only: from ws.output_grad() writes dLoss/dx(row, :) into
   // row_grad (1 x batch). No weight gradients are formed. Hidden deltas as in backward_params.
   void backward_input_row(MlpWorkspace<T>& ws, int row, RowArray<T>& row_grad, MlpWorkspace<T>* scratch = nullptr) const {
