@@ -360,3 +360,36 @@ TEST(EnvClientErrors, BridgeStoppingIsAConnectionError) {
 
 }  // namespace
 }  // namespace lc
+
+namespace lc {
+namespace {
+
+TEST_F(ServerTest, SumoDrivenEpisodeAcceptsStepsWithoutActions) {
+  test::RawClient raw(port());
+  hello(raw);
+  EXPECT_EQ(ask(raw, R"({"type":"reset","ego_driver":"sumo"})")["status"], "ok");
+  const json reply = ask(raw, R"({"type":"step"})");
+  EXPECT_EQ(reply["status"], "ok");
+  EXPECT_EQ(reply["info"]["episode_step"], 1);
+  EXPECT_EQ(ask(raw, R"({"type":"reset","ego_driver":"agent"})")["status"], "ok");
+  EXPECT_EQ(code(ask(raw, R"({"type":"step"})")), "bad_request");
+}
+
+TEST(ServerIdleTimeout, SilentClientIsDroppedAndTheNextServed) {
+  test::FakeEnvironment env;
+  BridgeServer server(env, BridgeServerOptions{"127.0.0.1", 0, 0.2});
+  std::thread thread([&] { server.run(); });
+  {
+    test::RawClient silent(server.port());
+    EXPECT_TRUE(silent.closed_by_peer(3.0));
+  }
+  EnvClient client;
+  client.connect("127.0.0.1", server.port());
+  EXPECT_EQ(client.hello("after idle").sumo_version, "fake SUMO");
+  client.close();
+  server.stop();
+  thread.join();
+}
+
+}  // namespace
+}  // namespace lc
