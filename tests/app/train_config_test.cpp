@@ -1,0 +1,86 @@
+// The agent program's config: defaults, files, overrides, errors, and the written config reading back.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "train_config.hpp"
+
+namespace lc::app {
+namespace {
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+TEST(TrainConfig, DefaultsAreThePapers) {
+  const TrainConfig c = default_config("pasac_pidlag");
+  EXPECT_EQ(c.agent.algorithm, agent::Algorithm::kPasacPidLag);
+  EXPECT_DOUBLE_EQ(c.agent.gamma, 0.99);
+  EXPECT_DOUBLE_EQ(c.agent.pid.kp, 2e-6);
+  EXPECT_EQ(c.train.total_steps, 400000);
+  EXPECT_FALSE(training_reward_includes_collision(c));
+  EXPECT_TRUE(training_reward_includes_collision(default_config("pasac")));
+}
+
+TEST(TrainConfig, WrittenConfigReadsBackIdentically) {
+  TrainConfig c = default_config("pasac");
+  apply_overrides(c, {"agent.actor_lr=0.00025", "pid.pid_form=incremental", "eval.densities=[12, 16.5]",
+                      "agent.critic_hidden=[64, 32]", "train.overlap=false", "env.reward_collision=exclude"});
+  const std::string path = write_temp("lc_config_roundtrip.toml", to_toml(c));
+  const TrainConfig back = load_config(path, {});
+  EXPECT_EQ(to_toml(back), to_toml(c));
+  EXPECT_EQ(back.agent.algorithm, agent::Algorithm::kPasac);
+  EXPECT_DOUBLE_EQ(back.agent.actor_lr, 0.00025);
+  EXPECT_EQ(back.agent.pid.form, agent::PidForm::kIncremental);
+  EXPECT_EQ(back.eval.densities, (std::vector<double>{12, 16.5}));
+  EXPECT_EQ(back.agent.critic_hidden, (std::vector<int>{64, 32}));
+  EXPECT_FALSE(back.train.overlap);
+  EXPECT_FALSE(training_reward_includes_collision(back));
+}
+
+TEST(TrainConfig, CommittedConfigsLoad) {
+  for (const char* name : {"pasac_pidlag", "pasac"}) {
+    const TrainConfig c = load_config(std::string(LC_CONFIGS_DIR) + "/" + name + ".toml", {});
+    EXPECT_EQ(to_toml(c), to_toml(default_config(name))) << name << ".toml differs from the built-in defaults";
+  }
+}
+
+void expect_error(const std::string& text, const std::vector<std::string>& overrides, const std::string& needle) {
+  const std::string path = write_temp("lc_config_bad.toml", text);
+  try {
+    load_config(path, overrides);
+    FAIL() << "accepted; expected an error containing '" << needle << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(TrainConfig, BadInputIsRefusedNamingTheKey) {
+  expect_error("[agent]\ngama = 0.9\n", {}, "unknown key agent.gama");
+  expect_error("[agnt]\ngamma = 0.9\n", {}, "unknown key agnt.gamma");
+  expect_error("[agent]\ngamma = \"high\"\n", {}, "agent.gamma: expected a number");
+  expect_error("[agent]\ngamma = 1.5\n", {}, "gamma must be in [0, 1]");
+  expect_error("[pid]\npid_form = \"pd\"\n", {}, "unknown pid_form 'pd'");
+  expect_error("[train]\nseed = -3\n", {}, "train.seed");
+  expect_error("[env]\ndensity_veh_per_km = 0\n", {}, "env.density_veh_per_km");
+  expect_error("[agent\n", {}, "config ");
+  expect_error("", {"agent.nope=1"}, "unknown key agent.nope");
+  expect_error("", {"gamma=1"}, "expected section.key=value");
+  expect_error("", {"train.total_steps=ten"}, "train.total_steps: expected an integer");
+}
+
+TEST(TrainConfig, MissingFileIsNamed) {
+  try {
+    load_config("/nonexistent/x.toml", {});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/x.toml"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace lc::app
