@@ -2,7 +2,10 @@
 // handshake, episodes with sane state and reward, bad input, SUMO dying mid-run.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <fstream>
+#include <thread>
 
 #include "env_client.hpp"
 #include "json_codec.hpp"
@@ -169,6 +172,28 @@ TEST_F(RealBridge, SumoDyingMidRunIsSumoErrorAndTheBridgeStillAnswers) {
   EnvClient next;
   next.connect("127.0.0.1", bridge_port_);
   EXPECT_NO_THROW(next.hello("after SUMO died"));
+}
+
+}  // namespace
+}  // namespace lc
+
+namespace lc {
+namespace {
+
+TEST(TraciBridgeExecutable, NoSumoIsAClearErrorNamingHostAndPort) {
+  const int sumo_port = test::free_tcp_port();
+  const std::string log =
+      (std::filesystem::temp_directory_path() / ("lc_no_sumo_" + std::to_string(::getpid()) + ".log")).string();
+  test::ChildProcess bridge({std::string(LC_BIN_DIR) + "/traci_bridge", "--sumo-port", std::to_string(sumo_port),
+                             "--port", std::to_string(test::free_tcp_port()), "--sumo-connect-retries", "1"},
+                            log);
+  for (int i = 0; i < 200 && bridge.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(bridge.stop(), 1);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("[error]"), std::string::npos) << text;
+  EXPECT_NE(text.find("127.0.0.1:" + std::to_string(sumo_port)), std::string::npos) << text;
+  std::filesystem::remove(log);
 }
 
 }  // namespace

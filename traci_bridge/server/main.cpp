@@ -66,7 +66,11 @@ int main(int argc, char** argv) {
     spdlog::info("connecting to SUMO at {}:{}", env_config.sumo_host, env_config.sumo_port);
     env.connect();
   } catch (const std::exception& e) {
-    spdlog::error("cannot connect to SUMO at {}:{}: {}", env_config.sumo_host, env_config.sumo_port, e.what());
+    const std::string where = env_config.sumo_host + ":" + std::to_string(env_config.sumo_port);
+    if (std::string(e.what()).find(where) != std::string::npos)
+      spdlog::error("{}", e.what());
+    else
+      spdlog::error("cannot connect to SUMO at {}: {}", where, e.what());
     return 1;
   }
   try {
