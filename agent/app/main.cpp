@@ -1,6 +1,7 @@
 // The agent program: `agent train`, `agent eval`, `agent export`, `agent print-config`.
 #include <CLI/CLI.hpp>
 
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -9,6 +10,8 @@
 #include "evaluator.hpp"
 #include "pasac_agent.hpp"
 #include "trainer.hpp"
+
+extern "C" void openblas_set_num_threads(int num_threads);  // from OpenBLAS (Eigen's BLAS backend)
 
 namespace {
 
@@ -79,6 +82,10 @@ int main(int argc, char** argv) {
   print_cmd->add_option("--algorithm", print_algorithm, "pasac or pasac_pidlag");
 
   CLI11_PARSE(app, argc, argv);
+
+  // One BLAS thread unless OPENBLAS_NUM_THREADS says otherwise: OpenBLAS's idle threads spin, and the
+  // trainer already overlaps environment steps (one thread) with gradient steps (another).
+  if (std::getenv("OPENBLAS_NUM_THREADS") == nullptr) openblas_set_num_threads(1);
 
   try {
     if (*print_cmd) {
