@@ -7,13 +7,13 @@ add_executable(agent_core_tests
   replay_buffer_test.cpp
   checkpoint_test.cpp)
 target_link_libraries(agent_core_tests PRIVATE agent_core GTest::gtest_main project_warnings)
-gtest_discover_tests(agent_core_tests)
+gtest_discover_tests(agent_core_tests TEST_PREFIX "agent.")
 
 add_executable(agent_learning_tests learning_test.cpp)
 target_link_libraries(agent_learning_tests PRIVATE agent_core GTest::gtest_main project_warnings)
-gtest_discover_tests(agent_learning_tests PROPERTIES LABELS learning TIMEOUT 240)
+gtest_discover_tests(agent_learning_tests TEST_PREFIX "agent." PROPERTIES LABELS learning TIMEOUT 240)
 
 # Counts heap allocations inside gradient steps (interposes malloc: its own executable).
 add_executable(agent_no_allocation_tests no_allocation_test.cpp)
 target_link_libraries(agent_no_allocation_tests PRIVATE agent_core GTest::gtest_main project_warnings)
-gtest_discover_tests(agent_no_allocation_tests)
+gtest_discover_tests(agent_no_allocation_tests TEST_PREFIX "agent.")
