@@ -77,7 +77,7 @@ struct EnvClient::Impl {
 
   nlohmann::json request(const nlohmann::json& req) {
     out_frame.assign(kFrameHeaderBytes, '\0');
-    out_frame += req.dump();
+    out_frame += dump_json(req);
     send_prepared();
     receive_payload();
     return parse_reply();
@@ -129,7 +129,7 @@ EnvSpec EnvClient::spec() {
 
 StepResult EnvClient::reset(const ResetParams& params) {
   impl_->out_frame.assign(kFrameHeaderBytes, '\0');
-  impl_->out_frame += reset_request(params).dump();
+  impl_->out_frame += dump_json(reset_request(params));
   impl_->send_prepared();
   return impl_->receive_step_result();
 }

@@ -382,6 +382,12 @@ json error_reply(const std::string& code, const std::string& message) {
   return json{{"status", "error"}, {"code", code}, {"message", message}};
 }
 
+std::string dump_json(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+std::string error_reply_text(const std::string& code, const std::string& message) {
+  return dump_json(error_reply(code, message));
+}
+
 void throw_if_error_reply(const json& reply) {
   const auto status = reply.find("status");
   if (status == reply.end() || !status->is_string()) bad_reply("no 'status' string");

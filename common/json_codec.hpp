@@ -66,6 +66,10 @@ StepResult step_result_from_json(const nlohmann::json& reply);
 
 // Reply {"status":"error","code":code,"message":message}.
 nlohmann::json error_reply(const std::string& code, const std::string& message);
+// The same reply as JSON text; invalid UTF-8 in the message (e.g. echoed garbage) becomes U+FFFD.
+std::string error_reply_text(const std::string& code, const std::string& message);
+// JSON text of j, invalid UTF-8 replaced by U+FFFD (never throws on bad strings).
+std::string dump_json(const nlohmann::json& j);
 // Throws EnvError(code, message) when reply is an error reply; EnvError("bad_reply") when it has no
 // valid status.
 void throw_if_error_reply(const nlohmann::json& reply);

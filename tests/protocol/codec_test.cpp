@@ -224,6 +224,13 @@ TEST(Codec, ParsePayloadRejectsNonObjectsAndGarbage) {
   EXPECT_EQ(code_of([] { parse_payload("{NaNa: 1}"); }), "bad_json");
 }
 
+TEST(Codec, ErrorReplyTextSurvivesInvalidUtf8) {
+  const std::string text = error_reply_text("bad_json", std::string("last read: '\xff\xc3'"));
+  const json j = json::parse(text);
+  EXPECT_EQ(j["code"], "bad_json");
+  EXPECT_EQ(j["status"], "error");
+}
+
 TEST(Codec, ParsePayloadKeepsStringsThatLookNonFinite) {
   const json j = parse_payload(R"({"client":"NaN Infinity 1e999 \"x\"","v":NaN,"w":-1e400,"z":2.5})");
   EXPECT_EQ(j["client"], "NaN Infinity 1e999 \"x\"");

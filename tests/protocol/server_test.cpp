@@ -210,6 +210,13 @@ TEST_F(ServerTest, GarbageBytes) {
     test::RawClient raw(port());
     EXPECT_EQ(code(ask(raw, std::string("\x01\xff\xfe garbage {{{", 16))), "bad_json");
     EXPECT_EQ(code(ask(raw, "[1,2,3]")), "bad_json");
+    // invalid UTF-8, which the parser's message echoes: the reply must still be valid JSON
+    for (const std::string& bad : {std::string("\xff\xfe"), std::string("{\"type\":\"\xff\"}"),
+                                  std::string("{\"a\":1,\xc3}"), std::string("\xc3\x28")}) {
+      const json reply = ask(raw, bad);
+      EXPECT_EQ(code(reply), "bad_json");
+      EXPECT_FALSE(reply.value("message", "").empty());
+    }
     hello(raw);
   }
   expect_serves_next_client();

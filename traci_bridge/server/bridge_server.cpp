@@ -120,7 +120,7 @@ class Session : public std::enable_shared_from_this<Session> {
           n == 0 ? "frame declares a payload of 0 bytes (payloads are 1 to 1048576 bytes); closing"
                  : "frame declares a payload of " + std::to_string(n) +
                        " bytes, over the limit of 1048576; closing";
-      return send(Reply{error_reply(*code, message).dump(), true, true});
+      return send(Reply{error_reply_text(*code, message), true, true});
     }
     payload_.resize(n);
     asio::async_read(*socket_, asio::buffer(payload_.data(), n),
@@ -184,7 +184,7 @@ void BridgeServer::Impl::reject_busy(std::shared_ptr<tcp::socket> socket) {
   ++stats.error_replies;
   spdlog::warn("client {} rejected: another client is being served", peer_name(*socket));
   auto frame = std::make_shared<std::string>();
-  append_frame(*frame, error_reply("busy", "the bridge is serving another client; try again later").dump());
+  append_frame(*frame, error_reply_text("busy", "the bridge is serving another client; try again later"));
   asio::async_write(*socket, asio::buffer(*frame), [socket, frame](const error_code& ec, std::size_t) {
     if (ec) {
       error_code ignored;

@@ -12,7 +12,7 @@ using nlohmann::json;
 namespace {
 
 Reply error(const std::string& code, const std::string& message, bool close = false) {
-  return Reply{error_reply(code, message).dump(), close, true};
+  return Reply{error_reply_text(code, message), close, true};
 }
 
 json spec_reply(const char* type, const EnvSpec& spec) {
@@ -25,11 +25,16 @@ RequestHandler::RequestHandler(Environment& env) : env_(env) {}
 
 Reply RequestHandler::handle(std::string_view payload) {
   try {
-    return dispatch(payload);
-  } catch (const EnvError& e) {
-    return error(e.code, e.what());
-  } catch (const std::exception& e) {
-    return error("bad_request", std::string("request failed: ") + e.what());
+    try {
+      return dispatch(payload);
+    } catch (const EnvError& e) {
+      return error(e.code, e.what());
+    } catch (const std::exception& e) {
+      return error("bad_request", std::string("request failed: ") + e.what());
+    }
+  } catch (const std::exception&) {
+    // Building the error reply failed (e.g. out of memory): a fixed reply still answers the request.
+    return Reply{R"({"code":"bad_request","message":"request failed","status":"error"})", false, true};
   }
 }
 
@@ -57,7 +62,7 @@ Reply RequestHandler::dispatch(std::string_view payload) {
       client_name_ = client->get<std::string>();
     }
     greeted_ = true;
-    return Reply{spec_reply("hello", env_.spec()).dump(), false};
+    return Reply{dump_json(spec_reply("hello", env_.spec())), false};
   }
   const bool known = type == "spec" || type == "reset" || type == "step" || type == "close";
   if (!known)
@@ -66,8 +71,8 @@ Reply RequestHandler::dispatch(std::string_view payload) {
   if (!greeted_)
     throw EnvError("handshake_required", "request \"" + type + "\" before hello: send hello first");
 
-  if (type == "spec") return Reply{spec_reply("spec", env_.spec()).dump(), false};
-  if (type == "close") return Reply{json{{"status", "ok"}, {"type", "close"}}.dump(), true};
+  if (type == "spec") return Reply{dump_json(spec_reply("spec", env_.spec())), false};
+  if (type == "close") return Reply{R"({"status":"ok","type":"close"})", true};
   if (type == "reset") {
     const ResetParams params = reset_params_from_request(request);
     episode_running_ = false;
