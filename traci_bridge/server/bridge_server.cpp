@@ -140,7 +140,13 @@ class Session : public std::enable_shared_from_this<Session> {
       spdlog::debug("client {}: error reply {}", peer_, reply.payload);
     }
     out_.clear();
-    append_frame(out_, reply.payload);
+    try {
+      append_frame(out_, reply.payload);
+    } catch (const std::length_error& e) {
+      out_.clear();
+      reply.close_connection = false;
+      append_frame(out_, error_reply_text("bad_request", std::string("reply not sent: ") + e.what()));
+    }
     close_after_ = reply.close_connection;
     asio::async_write(*socket_, asio::buffer(out_), [self = shared_from_this()](const error_code& ec, std::size_t) {
       if (ec) return self->finish("connection lost while replying: " + ec.message());
@@ -272,7 +278,15 @@ int BridgeServer::port() const { return impl_->acceptor.local_endpoint().port();
 
 void BridgeServer::run() {
   impl_->io.restart();
-  impl_->io.run();
+  for (;;) {
+    try {
+      impl_->io.run();  // returns after stop()
+      return;
+    } catch (const std::exception& e) {
+      // A handler failed unexpectedly: log it and keep serving (the affected client's requests may be lost).
+      spdlog::error("internal error while serving: {}", e.what());
+    }
+  }
 }
 
 void BridgeServer::stop() { impl_->io.stop(); }
