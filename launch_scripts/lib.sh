@@ -25,11 +25,15 @@ lc_require_free_port() {
   fi
 }
 
-# lc_wait_listening PORT PID TIMEOUT_S WHAT: waits until PORT listens; exits if PID dies or time runs out.
+# lc_wait_listening PORT PID TIMEOUT_S WHAT [LOG]: waits until PORT listens; exits (showing the end of LOG)
+# if PID dies or time runs out.
 lc_wait_listening() {
-  local port="$1" pid="$2" timeout="$3" what="$4" waited=0
+  local port="$1" pid="$2" timeout="$3" what="$4" log="${5:-}" waited=0
   while ! lc_port_in_use "$port"; do
-    kill -0 "$pid" 2>/dev/null || lc_die "$what (pid $pid) exited before listening on port $port"
+    if ! kill -0 "$pid" 2>/dev/null; then
+      [ -n "$log" ] && [ -f "$log" ] && { lc_log "last lines of $log:"; tail -n 5 "$log" >&2; }
+      lc_die "$what (pid $pid) exited before listening on port $port"
+    fi
     sleep 0.05
     waited=$((waited + 1))
     [ "$waited" -le $((timeout * 20)) ] || lc_die "$what (pid $pid) did not listen on port $port within ${timeout}s"
@@ -74,6 +78,11 @@ lc_start() {
   fi
   lc_last_pid=$!
   lc_started_pids+=("$lc_last_pid")
+}
+
+# lc_require_display: exits with a clear message when there is no X display for sumo-gui.
+lc_require_display() {
+  [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ] || lc_die "--gui needs a display for sumo-gui (DISPLAY is not set)"
 }
 
 # lc_build_dir: the build directory (LC_BUILD_DIR or build/).

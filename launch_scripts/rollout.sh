@@ -44,17 +44,17 @@ lc_require_free_port "$bridge_port" "the bridge"
 
 sumo_binary=sumo
 gui_args=()
-if [ "$gui" = 1 ]; then sumo_binary=sumo-gui; gui_args=(--start true --quit-on-end true); fi
+if [ "$gui" = 1 ]; then lc_require_display; sumo_binary=sumo-gui; gui_args=(--start true --quit-on-end true); fi
 lc_start "$logs/sumo.log" "$sumo_binary" -c "$lc_root/sumo_net/lane_change.sumocfg" --remote-port "$sumo_port" \
   "${gui_args[@]}" "${sumo_args[@]}"
 sumo_pid=$lc_last_pid
-lc_wait_listening "$sumo_port" "$sumo_pid" 30 "$sumo_binary"
+lc_wait_listening "$sumo_port" "$sumo_pid" 30 "$sumo_binary" "$logs/sumo.log"
 lc_log "$sumo_binary (pid $sumo_pid) listening on TraCI port $sumo_port (log $logs/sumo.log)"
 
 lc_start "$logs/bridge.log" "$bin/traci_bridge" --sumo-port "$sumo_port" --port "$bridge_port" \
   --work-dir "$logs/bridge_work" "${bridge_args[@]}"
 bridge_pid=$lc_last_pid
-lc_wait_listening "$bridge_port" "$bridge_pid" 60 traci_bridge
+lc_wait_listening "$bridge_port" "$bridge_pid" 60 traci_bridge "$logs/bridge.log"
 lc_log "traci_bridge (pid $bridge_pid) serving on port $bridge_port (log $logs/bridge.log)"
 
 lc_log "rollout ${rollout_args[*]} --out $out"

@@ -25,7 +25,7 @@ lc_port_in_use "$sumo_port" || lc_die "nothing listens on SUMO port $sumo_port: 
 lc_require_free_port "$port" "the bridge"
 lc_start "$log" "$(lc_build_dir)/bin/traci_bridge" --sumo-port "$sumo_port" --port "$port" "${bridge_args[@]}"
 pid=$lc_last_pid
-lc_wait_listening "$port" "$pid" 60 traci_bridge
+lc_wait_listening "$port" "$pid" 60 traci_bridge "$log"
 lc_log "traci_bridge (pid $pid) serving on port $port, SUMO on port $sumo_port; Ctrl-C stops it"
 wait "$pid" || true
 lc_started_pids=()

@@ -28,13 +28,14 @@ lc_require_free_port "$port" "SUMO's TraCI server"
 binary=sumo
 extra=()
 if [ "$gui" = 1 ]; then
+  lc_require_display
   binary=sumo-gui
   extra=(--start true --quit-on-end true)
 fi
 command -v "$binary" >/dev/null || lc_die "$binary not found: run launch_scripts/install_deps.sh"
 lc_start "$log" "$binary" -c "$sumocfg" --remote-port "$port" "${extra[@]}" "${sumo_args[@]}"
 pid=$lc_last_pid
-lc_wait_listening "$port" "$pid" 30 "$binary"
+lc_wait_listening "$port" "$pid" 30 "$binary" "$log"
 lc_log "$binary (pid $pid) listening on TraCI port $port; Ctrl-C stops it"
 wait "$pid" || true
 lc_started_pids=()
