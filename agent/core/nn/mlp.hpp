@@ -1,4 +1,5 @@
-// Multi-layer perceptron (Linear -> ReLU -> ... -> Linear) with explicit forward and backward passes.
+// Multi-layer perceptron (Linear -> ReLU -> ... -> Linear, see linear.hpp / relu.hpp) with explicit
+// forward and backward passes.
 // One column per sample. All parameters live in one contiguous vector (weights column-major, then bias,
 // layer by layer) so that Adam and Polyak averaging are single loops; gradients use the same layout.
 #pragma once
@@ -11,7 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "nn/gemm.hpp"
+#include "nn/linear.hpp"
+#include "nn/relu.hpp"
 #include "rng.hpp"
 
 namespace lc::agent::nn {
@@ -28,6 +30,7 @@ template <class T>
 struct MlpWorkspace {
   std::vector<Matrix<T>> act;    // act[l]: output of layer l, (sizes[l+1] x batch); ReLU applied if hidden
   std::vector<Matrix<T>> delta;  // delta[l]: dLoss/d(pre-activation of layer l), (sizes[l+1] x batch)
+  RowArray<T> row;               // per-sample scratch of input-row passes, (1 x batch)
   int batch = 0;                 // number of columns the buffers hold
 
   // Allocates buffers for an MLP with these layer sizes and this many samples. Without hidden_deltas only
@@ -41,6 +44,7 @@ struct MlpWorkspace {
       if (hidden_deltas || l + 1 == layers) delta[l].resize(sizes[l + 1], batch_size);
       else delta[l].resize(0, 0);
     }
+    row.resize(batch_size);
     batch = batch_size;
   }
   // Network output of the last forward pass, (out x batch).
@@ -64,10 +68,13 @@ class Mlp {
     Eigen::Index offset = 0;
     for (std::size_t l = 0; l + 1 < sizes_.size(); ++l) {
       if (sizes_[l] <= 0 || sizes_[l + 1] <= 0) throw std::invalid_argument("Mlp: layer sizes must be > 0");
-      weight_offset_.push_back(offset);
-      offset += static_cast<Eigen::Index>(sizes_[l]) * sizes_[l + 1];
-      bias_offset_.push_back(offset);
-      offset += sizes_[l + 1];
+      Linear<T> layer;
+      layer.in = sizes_[l];
+      layer.out = sizes_[l + 1];
+      layer.weight_offset = offset;
+      layer.bias_offset = offset + static_cast<Eigen::Index>(layer.in) * layer.out;
+      offset += layer.num_params();
+      layers_.push_back(layer);
     }
     params_ = Vector<T>::Zero(offset);
   }
@@ -87,19 +94,19 @@ class Mlp {
   const Vector<T>& params() const { return params_; }
 
   // Weight of layer l, (sizes[l+1] x sizes[l]).
-  ConstMatrixMap weight(int l) const { return ConstMatrixMap(params_.data() + weight_offset_[l], sizes_[l + 1], sizes_[l]); }
-  MatrixMap weight(int l) { return MatrixMap(params_.data() + weight_offset_[l], sizes_[l + 1], sizes_[l]); }
+  ConstMatrixMap weight(int l) const { return ConstMatrixMap(params_.data() + layers_[l].weight_offset, sizes_[l + 1], sizes_[l]); }
+  MatrixMap weight(int l) { return MatrixMap(params_.data() + layers_[l].weight_offset, sizes_[l + 1], sizes_[l]); }
   // Bias of layer l, (sizes[l+1]).
-  ConstVectorMap bias(int l) const { return ConstVectorMap(params_.data() + bias_offset_[l], sizes_[l + 1]); }
-  VectorMap bias(int l) { return VectorMap(params_.data() + bias_offset_[l], sizes_[l + 1]); }
+  ConstVectorMap bias(int l) const { return ConstVectorMap(params_.data() + layers_[l].bias_offset, sizes_[l + 1]); }
+  VectorMap bias(int l) { return VectorMap(params_.data() + layers_[l].bias_offset, sizes_[l + 1]); }
   // Weight-gradient view of layer l inside a gradient vector of this layout, (sizes[l+1] x sizes[l]).
-  MatrixMap weight_of(Vector<T>& flat, int l) const { return MatrixMap(flat.data() + weight_offset_[l], sizes_[l + 1], sizes_[l]); }
+  MatrixMap weight_of(Vector<T>& flat, int l) const { return MatrixMap(flat.data() + layers_[l].weight_offset, sizes_[l + 1], sizes_[l]); }
   // Bias-gradient view of layer l inside a gradient vector of this layout, (sizes[l+1]).
-  VectorMap bias_of(Vector<T>& flat, int l) const { return VectorMap(flat.data() + bias_offset_[l], sizes_[l + 1]); }
+  VectorMap bias_of(Vector<T>& flat, int l) const { return VectorMap(flat.data() + layers_[l].bias_offset, sizes_[l + 1]); }
   // Offset of layer l's bias in the flat parameter vector.
-  Eigen::Index bias_offset(int l) const { return bias_offset_[l]; }
+  Eigen::Index bias_offset(int l) const { return layers_[l].bias_offset; }
   // Offset of layer l's weight in the flat parameter vector.
-  Eigen::Index weight_offset(int l) const { return weight_offset_[l]; }
+  Eigen::Index weight_offset(int l) const { return layers_[l].weight_offset; }
 
   // PyTorch's nn.Linear default: weight and bias ~ U(-1/sqrt(in), 1/sqrt(in)) (kaiming-uniform, a = sqrt(5)).
   void init_pytorch_default(Rng& rng) {
@@ -115,25 +122,13 @@ class Mlp {
 
   // Forward pass: x (in x batch) -> ws.output() (out x batch); ws must be sized for x.cols().
   void forward(const Eigen::Ref<const Matrix<T>>& x, MlpWorkspace<T>& ws) const {
-    const int layers = num_layers();
-    const int n = static_cast<int>(x.cols());
     check_shapes(x, ws);
+    const int n = static_cast<int>(x.cols());
+    const int layers = num_layers();
     for (int l = 0; l < layers; ++l) {
-      Matrix<T>& out = ws.act[l];
-      const int rows = sizes_[l + 1], cols = sizes_[l];
       const T* in = l == 0 ? x.data() : ws.act[l - 1].data();
-      const int ld_in = l == 0 ? static_cast<int>(x.outerStride()) : cols;
-      gemm(false, false, rows, n, cols, T(1), weight_ptr(l), rows, in, ld_in, T(0), out.data(), rows);
-      const T* b = params_.data() + bias_offset_[l];
-      const bool hidden = l + 1 < layers;
-      for (int j = 0; j < n; ++j) {
-        T* col = out.data() + static_cast<Eigen::Index>(j) * rows;
-        if (hidden) {
-          for (int r = 0; r < rows; ++r) col[r] = std::max(col[r] + b[r], T(0));
-        } else {
-          for (int r = 0; r < rows; ++r) col[r] += b[r];
-        }
-      }
+      const int ld_in = l == 0 ? static_cast<int>(x.outerStride()) : layers_[l].in;
+      layers_[l].forward(params_.data(), in, ld_in, n, ws.act[l].data(), /*relu=*/l + 1 < layers);
     }
   }
 
@@ -142,22 +137,12 @@ class Mlp {
   // go to scratch's buffers if given (a workspace of the same shape), else to ws's own.
   void backward_params(const Eigen::Ref<const Matrix<T>>& x, MlpWorkspace<T>& ws, Vector<T>& grads,
                        MlpWorkspace<T>* scratch = nullptr) const {
-    const int n = static_cast<int>(x.cols());
     check_shapes(x, ws);
+    const int n = static_cast<int>(x.cols());
     for (int l = num_layers() - 1; l >= 0; --l) {
-      const int rows = sizes_[l + 1], cols = sizes_[l];
       const T* in = l == 0 ? x.data() : ws.act[l - 1].data();
-      const int ld_in = l == 0 ? static_cast<int>(x.outerStride()) : cols;
-      const T* delta = delta_of(ws, scratch, l).data();
-      // dW (rows x cols) = delta (rows x n) in^T (n x cols).
-      gemm(false, true, rows, cols, n, T(1), delta, rows, in, ld_in, T(0), grads.data() + weight_offset_[l], rows);
-      // db = delta summed over samples.
-      T* db = grads.data() + bias_offset_[l];
-      for (int r = 0; r < rows; ++r) db[r] = T(0);
-      for (int j = 0; j < n; ++j) {
-        const T* col = delta + static_cast<Eigen::Index>(j) * rows;
-        for (int r = 0; r < rows; ++r) db[r] += col[r];
-      }
+      const int ld_in = l == 0 ? static_cast<int>(x.outerStride()) : layers_[l].in;
+      layers_[l].backward_params(in, ld_in, n, delta_of(ws, scratch, l).data(), grads.data());
       if (l > 0) propagate_hidden(ws, scratch, l, n);
     }
   }
@@ -171,25 +156,14 @@ class Mlp {
     if (m == 0) return;
     const T* upper = out_grad;
     for (int l = num_layers() - 1; l > 0; --l) {
-      const int rows = sizes_[l + 1], width = sizes_[l];
       T* prev = scratch.delta[l - 1].data();
-      gemm(true, false, width, m, rows, T(1), weight_ptr(l), rows, upper, rows, T(0), prev, width);
-      const T* act = ws.act[l - 1].data();
-      for (int j = 0; j < m; ++j) {
-        const T* a = act + static_cast<Eigen::Index>(cols[j]) * width;
-        T* p = prev + static_cast<Eigen::Index>(j) * width;
-        for (int r = 0; r < width; ++r) p[r] = a[r] > T(0) ? p[r] : T(0);
-      }
+      layers_[l].backward_input(params_.data(), upper, m, prev);
+      relu_backward_columns(ws.act[l - 1].data(), cols, m, layers_[l].in, prev);
       upper = prev;
     }
-    const int width0 = sizes_[1];
-    const T* w0 = weight_ptr(0) + static_cast<Eigen::Index>(row) * width0;  // column `row` of W_0
-    for (int j = 0; j < m; ++j) {
-      const T* d = upper + static_cast<Eigen::Index>(j) * width0;
-      T sum = T(0);
-      for (int r = 0; r < width0; ++r) sum += w0[r] * d[r];
-      row_grad(cols[j]) += sum;
-    }
+    T* contribution = scratch.row.data();
+    layers_[0].backward_input_row(params_.data(), upper, m, row, contribution);
+    for (int j = 0; j < m; ++j) row_grad(cols[j]) += contribution[j];
   }
 
   // Backward pass for one input row only: from ws.output_grad() writes dLoss/dx(row, :) into
@@ -197,7 +171,7 @@ class Mlp {
   void backward_input_row(MlpWorkspace<T>& ws, int row, RowArray<T>& row_grad, MlpWorkspace<T>* scratch = nullptr) const {
     const int n = ws.batch;
     for (int l = num_layers() - 1; l > 0; --l) propagate_hidden(ws, scratch, l, n);
-    row_grad.matrix().noalias() = weight(0).col(row).transpose() * delta_of(ws, scratch, 0);
+    layers_[0].backward_input_row(params_.data(), delta_of(ws, scratch, 0).data(), n, row, row_grad.data());
   }
 
  private:
@@ -208,7 +182,6 @@ class Mlp {
                                   ") or workspace (batch " + std::to_string(ws.batch) + ") does not fit the network (input " +
                                   std::to_string(sizes_.front()) + ")");
   }
-  const T* weight_ptr(int l) const { return params_.data() + weight_offset_[l]; }
 
   // Delta buffer of layer l: the output gradient is always ws's; hidden ones scratch's if given.
   Matrix<T>& delta_of(MlpWorkspace<T>& ws, MlpWorkspace<T>* scratch, int l) const {
@@ -218,17 +191,13 @@ class Mlp {
 
   // delta[l-1] (in x n) = (W_l^T delta[l]) .* relu'(act[l-1]).
   void propagate_hidden(MlpWorkspace<T>& ws, MlpWorkspace<T>* scratch, int l, int n) const {
-    const int rows = sizes_[l + 1], cols = sizes_[l];
     T* prev = delta_of(ws, scratch, l - 1).data();
-    gemm(true, false, cols, n, rows, T(1), weight_ptr(l), rows, delta_of(ws, scratch, l).data(), rows, T(0), prev, cols);
-    const T* act = ws.act[l - 1].data();
-    const Eigen::Index size = static_cast<Eigen::Index>(cols) * n;
-    for (Eigen::Index i = 0; i < size; ++i) prev[i] = act[i] > T(0) ? prev[i] : T(0);
+    layers_[l].backward_input(params_.data(), delta_of(ws, scratch, l).data(), n, prev);
+    relu_backward(ws.act[l - 1].data(), prev, static_cast<Eigen::Index>(layers_[l].in) * n);
   }
 
   std::vector<int> sizes_;                    // {in, hidden..., out}
-  std::vector<Eigen::Index> weight_offset_;   // start of layer l's weight in params_
-  std::vector<Eigen::Index> bias_offset_;     // start of layer l's bias in params_
+  std::vector<Linear<T>> layers_;             // layer l maps sizes[l] -> sizes[l+1]
   Vector<T> params_;                          // all parameters, (num_params)
 };
 
