@@ -5,8 +5,9 @@ add_executable(agent_core_tests
   nn_test.cpp
   pid_lagrangian_test.cpp
   replay_buffer_test.cpp
-  checkpoint_test.cpp)
-target_link_libraries(agent_core_tests PRIVATE agent_core GTest::gtest_main project_warnings)
+  checkpoint_test.cpp
+  threading_test.cpp)
+target_link_libraries(agent_core_tests PRIVATE agent_core GTest::gtest_main Threads::Threads project_warnings)
 gtest_discover_tests(agent_core_tests TEST_PREFIX "agent.")
 
 add_executable(agent_learning_tests learning_test.cpp)
