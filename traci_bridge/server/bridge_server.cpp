@@ -72,16 +72,16 @@ struct BridgeServer::Impl : std::enable_shared_from_this<BridgeServer::Impl> {
 
   void accept_next();
   void reject_busy(std::shared_ptr<tcp::socket> socket);
-  void start_session(std::shared_ptr<tcp::socket> socket);
-  void session_ended();
+  void start_serving(std::shared_ptr<tcp::socket> socket);
+  void client_left();
 };
 
 namespace {
 
 // One served client connection: reads frames, answers each, until the client leaves or is dropped.
-class Session : public std::enable_shared_from_this<Session> {
+class ClientConnection : public std::enable_shared_from_this<ClientConnection> {
  public:
-  Session(std::shared_ptr<BridgeServer::Impl> server, std::shared_ptr<tcp::socket> socket)
+  ClientConnection(std::shared_ptr<BridgeServer::Impl> server, std::shared_ptr<tcp::socket> socket)
       : server_(std::move(server)),
         socket_(std::move(socket)),
         handler_(server_->env),
@@ -167,7 +167,7 @@ class Session : public std::enable_shared_from_this<Session> {
       error_code ignored;
       socket_->close(ignored);
     }
-    server_->session_ended();
+    server_->client_left();
   }
 
   std::shared_ptr<BridgeServer::Impl> server_;  // the server (clears client_active when done)
@@ -201,20 +201,20 @@ void BridgeServer::Impl::reject_busy(std::shared_ptr<tcp::socket> socket) {
   });
 }
 
-void BridgeServer::Impl::start_session(std::shared_ptr<tcp::socket> socket) {
+void BridgeServer::Impl::start_serving(std::shared_ptr<tcp::socket> socket) {
   client_active = true;
   active_socket = socket;
   ++stats.clients_served;
-  std::make_shared<Session>(shared_from_this(), std::move(socket))->start();
+  std::make_shared<ClientConnection>(shared_from_this(), std::move(socket))->start();
 }
 
-void BridgeServer::Impl::session_ended() {
+void BridgeServer::Impl::client_left() {
   client_active = false;
   if (waiting) {
     waiting_timer.cancel();
     auto next = std::move(waiting);
     waiting.reset();
-    start_session(std::move(next));
+    start_serving(std::move(next));
   }
 }
 
@@ -226,7 +226,7 @@ void BridgeServer::Impl::accept_next() {
       error_code ignored;
       socket->set_option(tcp::no_delay(true), ignored);
       if (!self->client_active) {
-        self->start_session(socket);
+        self->start_serving(socket);
       } else if (!self->waiting) {
         self->waiting = socket;
         self->waiting_timer.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
