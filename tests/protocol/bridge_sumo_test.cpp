@@ -137,6 +137,8 @@ TEST_F(RealBridge, BadInputGetsErrorsAndTheBridgeServesOn) {
   for (int i = 0; i < 20 && !obs.terminated && !obs.truncated; ++i) obs = client.step(scripted(obs, i));
   EXPECT_GE(obs.episode_step, 1);
   EXPECT_TRUE(bridge_->running());
+  client.close();
+  EXPECT_EQ(bridge_->stop(5.0), 0) << "traci_bridge did not exit cleanly on SIGTERM";
 }
 
 TEST_F(RealBridge, SumoDyingMidRunIsSumoErrorAndTheBridgeStillAnswers) {
