@@ -8,7 +8,8 @@ gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 30)
 if(TARGET traci_bridge AND TARGET rollout)
   add_executable(protocol_sumo_tests bridge_sumo_test.cpp rollout_test.cpp)
   target_compile_definitions(protocol_sumo_tests PRIVATE
-    LC_SUMO_NET_DIR="${SUMO_NET_DIR}" LC_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+    LC_SUMO_NET_DIR="${SUMO_NET_DIR}" LC_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+    LC_ROLLOUT_DIR="${CMAKE_SOURCE_DIR}/rollout")
   target_link_libraries(protocol_sumo_tests PRIVATE lc_common test_support GTest::gtest_main Threads::Threads
     project_warnings)
   add_dependencies(protocol_sumo_tests traci_bridge rollout)

@@ -89,6 +89,19 @@ TEST_F(RealBridge, RolloutWritesOneRowPerObservation) {
   EXPECT_NE(text.find("total: episodes=2"), std::string::npos) << text;
 }
 
+TEST_F(RealBridge, PythonClientDrivesTheBridge) {
+  const std::string log = (dir_ / "python_client.log").string();
+  const int status = run_to_end({"/usr/bin/python3", std::string(LC_ROLLOUT_DIR) + "/python/lc_bridge.py", "--bridge",
+                                 "127.0.0.1:" + std::to_string(bridge_port_), "--steps", "120", "--seed", "4"},
+                                log, 60.0);
+  std::ifstream out(log);
+  const std::string text((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(status, 0) << text;
+  EXPECT_NE(text.find("steps=120 "), std::string::npos) << text;
+  EXPECT_NE(text.find("state_dim=10 "), std::string::npos) << text;
+  EXPECT_NE(text.find("nan_step=non_finite_action"), std::string::npos) << text;
+}
+
 TEST_F(RealBridge, RolloutReportsAnUnreachableBridge) {
   const std::string log = (dir_ / "rollout_bad.log").string();
   const int status = run_to_end({std::string(LC_BIN_DIR) + "/rollout", "--bridge",
