@@ -4,7 +4,8 @@
 
 #include <array>
 #include <chrono>
-#include <cstring>
+#include <functional>
+#include <stdexcept>
 
 #include "frame.hpp"
 #include "json_codec.hpp"
