@@ -69,7 +69,8 @@ std::string read_container(const std::string& path, const char (&magic)[9], std:
     throw CheckpointError(path + ": " + std::to_string(have - length) + " unexpected trailing bytes");
   const std::uint64_t actual = fnv1a64(bytes.data() + kHeaderBytes, length);
   if (actual != checksum) throw CheckpointError(path + ": checksum mismatch (file is corrupt)");
-  return bytes.substr(kHeaderBytes);
+  bytes.erase(0, kHeaderBytes);
+  return bytes;
 }
 
 }  // namespace lc::agent
