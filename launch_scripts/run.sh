@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The main job, from a fresh machine: installs the Debian packages, builds, then starts SUMO, the bridge
-# and a rollout of the environment (3 episodes, random controller, 15 veh/km), writing
-# runs/rollout/steps.csv. Arguments go to launch_scripts/rollout.sh (e.g. --gui, --episodes 5).
+# The main job, from a fresh machine: installs the Debian packages, builds, then trains PASAC-PIDLag with
+# the paper's settings (400,000 steps at 15 veh/km) through launch_scripts/train.sh: SUMO + traci_bridge +
+# agent, run folder runs/pasac_pidlag_s1/. Arguments go to train.sh, e.g. --quick (20,000 steps), --gui,
+# --algorithm pasac, --resume runs/pasac_pidlag_s1.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/launch_scripts/install_deps.sh"
 "$root/launch_scripts/build.sh"
-exec "$root/launch_scripts/rollout.sh" "$@"
+exec "$root/launch_scripts/train.sh" "$@"
