@@ -4,6 +4,7 @@
 #include <cmath>
 #include <algorithm>
 #include <functional>
+#include <ostream>
 #include <string>
 
 #include "batch_fixture.hpp"
@@ -37,6 +38,11 @@ struct Case {
   Algorithm algorithm;
   bool critic_action_scaled;
 };
+
+// Readable test parameter in gtest output.
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << algorithm_name(c.algorithm) << (c.critic_action_scaled ? " scaled action" : " raw action");
+}
 
 class GradientCheck : public ::testing::TestWithParam<Case> {
  protected:
