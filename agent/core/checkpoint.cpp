@@ -159,8 +159,8 @@ void PasacAgent::write_state(BinaryWriter& w, bool include_buffer) const {
     w.put(buffer_.next_index());
     w.put(buffer_.total_added());
     w.reserve(static_cast<std::size_t>(buffer_.size() * (stride * 4 + 4)));
-    w.put_array(buffer_.values().data(), static_cast<std::size_t>(buffer_.size() * stride));
-    w.put_array(buffer_.flags().data(), static_cast<std::size_t>(buffer_.size() * 4));
+    w.put_array(buffer_.values(), static_cast<std::size_t>(buffer_.size() * stride));
+    w.put_array(buffer_.flags(), static_cast<std::size_t>(buffer_.size() * 4));
   }
 }
 

@@ -11,8 +11,8 @@ ReplayBuffer::ReplayBuffer(std::int64_t capacity, int state_dim, std::uint64_t s
     : capacity_(capacity), state_dim_(state_dim), stride_(2 * static_cast<std::int64_t>(state_dim) + 3), rng_(seed) {
   if (capacity <= 0) throw std::invalid_argument("ReplayBuffer: capacity must be > 0");
   if (state_dim <= 0) throw std::invalid_argument("ReplayBuffer: state_dim must be > 0");
-  values_.resize(static_cast<std::size_t>(capacity_ * stride_));
-  flags_.resize(static_cast<std::size_t>(capacity_ * 4));
+  values_ = std::make_unique_for_overwrite<float[]>(static_cast<std::size_t>(capacity_ * stride_));
+  flags_ = std::make_unique_for_overwrite<std::uint8_t[]>(static_cast<std::size_t>(capacity_ * 4));
 }
 
 void ReplayBuffer::add(const Transition& t) {
@@ -77,7 +77,7 @@ void ReplayBuffer::gather(const std::vector<std::int64_t>& indices, const ObsNor
 }
 
 std::uint64_t ReplayBuffer::memory_bytes() const {
-  return values_.capacity() * sizeof(float) + flags_.capacity() * sizeof(std::uint8_t);
+  return static_cast<std::uint64_t>(capacity_ * stride_) * sizeof(float) + static_cast<std::uint64_t>(capacity_ * 4);
 }
 
 void ReplayBuffer::restore(std::int64_t size, std::int64_t next, std::uint64_t total_added, const float* values,
@@ -85,8 +85,8 @@ void ReplayBuffer::restore(std::int64_t size, std::int64_t next, std::uint64_t t
   if (size < 0 || size > capacity_ || next < 0 || next >= capacity_ || (size < capacity_ && next != size))
     throw std::invalid_argument("ReplayBuffer::restore: inconsistent size " + std::to_string(size) + " / next " +
                                 std::to_string(next) + " for capacity " + std::to_string(capacity_));
-  std::memcpy(values_.data(), values, static_cast<std::size_t>(size * stride_) * sizeof(float));
-  std::memcpy(flags_.data(), flags, static_cast<std::size_t>(size * 4));
+  std::memcpy(values_.get(), values, static_cast<std::size_t>(size * stride_) * sizeof(float));
+  std::memcpy(flags_.get(), flags, static_cast<std::size_t>(size * 4));
   size_ = size;
   next_ = next;
   total_added_ = total_added;

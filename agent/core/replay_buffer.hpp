@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -49,10 +50,10 @@ class ReplayBuffer {
   std::uint64_t total_added() const { return total_added_; }
   // State width.
   int state_dim() const { return state_dim_; }
-  // Bytes of the storage at full capacity (allocated up front, touched as it fills).
+  // Bytes of the storage at full capacity (reserved up front; pages become resident as it fills).
   std::uint64_t memory_bytes() const;
   // Raw state of slot i (state_dim floats).
-  const float* state_at(std::int64_t i) const { return &values_[static_cast<std::size_t>(i * stride_)]; }
+  const float* state_at(std::int64_t i) const { return values_.get() + i * stride_; }
   // Stored a_c of slot i, m/s^2.
   float accel_at(std::int64_t i) const { return values_[static_cast<std::size_t>(i * stride_ + 2 * state_dim_)]; }
   // Stored reward of slot i.
@@ -61,9 +62,12 @@ class ReplayBuffer {
   Rng& rng() { return rng_; }
   const Rng& rng() const { return rng_; }
 
-  // Raw storage (for checkpoints): (capacity x (2 state_dim + 3)) floats, (capacity x 4) flag bytes.
-  const std::vector<float>& values() const { return values_; }
-  const std::vector<std::uint8_t>& flags() const { return flags_; }
+  // Raw storage (for checkpoints), slots [0, size()) valid: (capacity x (2 state_dim + 3)) floats.
+  const float* values() const { return values_.get(); }
+  // Flag bytes, slots [0, size()) valid: (capacity x 4).
+  const std::uint8_t* flags() const { return flags_.get(); }
+  // Floats per slot: s, s', a_c, r, c.
+  std::int64_t stride() const { return stride_; }
   // Restores the first `size` slots and the ring position (checkpoint load); throws on inconsistent sizes.
   void restore(std::int64_t size, std::int64_t next, std::uint64_t total_added, const float* values,
                const std::uint8_t* flags);
@@ -72,8 +76,8 @@ class ReplayBuffer {
   std::int64_t capacity_;         // slots
   int state_dim_;                 // state width
   std::int64_t stride_;           // floats per slot: s, s', a_c, r, c
-  std::vector<float> values_;     // (capacity x stride) floats
-  std::vector<std::uint8_t> flags_;  // (capacity x 4): a_d, terminated, allowed, next allowed
+  std::unique_ptr<float[]> values_;         // (capacity x stride) floats, uninitialised until written
+  std::unique_ptr<std::uint8_t[]> flags_;   // (capacity x 4): a_d, terminated, allowed, next allowed
   std::int64_t size_ = 0;         // filled slots
   std::int64_t next_ = 0;         // slot of the next add
   std::uint64_t total_added_ = 0; // adds so far

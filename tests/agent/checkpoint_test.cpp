@@ -2,6 +2,7 @@
 // exported policy.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -49,7 +50,11 @@ void expect_same_state(const PasacAgent& a, const PasacAgent& b) {
   EXPECT_EQ(a.grad_steps(), b.grad_steps());
   EXPECT_EQ(a.episodes(), b.episodes());
   EXPECT_EQ(a.buffer().size(), b.buffer().size());
-  EXPECT_EQ(a.buffer().values(), b.buffer().values());
+  const auto floats = static_cast<std::size_t>(a.buffer().size() * a.buffer().stride());
+  EXPECT_TRUE(std::equal(a.buffer().values(), a.buffer().values() + floats, b.buffer().values()));
+  const auto flag_bytes = static_cast<std::size_t>(a.buffer().size() * 4);
+  EXPECT_TRUE(std::equal(a.buffer().flags(), a.buffer().flags() + flag_bytes, b.buffer().flags()));
+  EXPECT_EQ(a.buffer().next_index(), b.buffer().next_index());
 }
 
 TEST(Checkpoint, RoundTripRestoresEverything) {

@@ -31,7 +31,10 @@ TEST(Threading, ActOnAPolicyCopyWhileUpdating) {
       ++actions;
     }
   });
-  for (int i = 0; i < 200; ++i) {
+  while (actions.load() == 0) std::this_thread::yield();  // the acting thread is running
+  const int actions_before = actions.load();
+  // Train until both threads have done a fair amount of work interleaved.
+  for (int i = 0; i < 200 || actions.load() < actions_before + 100; ++i) {
     agent.update();
     std::lock_guard<std::mutex> lock(policy_mutex);
     agent.copy_policy_to(policy);
