@@ -1,4 +1,4 @@
-// The rollout's per-step CSV: one row per observation (the reset's as step 0, then one per step).
+// The per-step CSV of rollouts and evaluation traces: one row per observation (the reset as step 0).
 #pragma once
 
 #include <cstdint>

@@ -1,7 +1,7 @@
 # rollout: the environment inspection tool (scripted controllers over a bridge, per-step CSV).
 find_package(CLI11 CONFIG REQUIRED)
 
-add_library(rollout_lib STATIC controller.cpp step_csv.cpp episode_summary.cpp)
+add_library(rollout_lib STATIC controller.cpp episode_summary.cpp)
 target_include_directories(rollout_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rollout_lib PUBLIC lc_common PRIVATE fmt::fmt project_warnings)
 

@@ -21,6 +21,7 @@
 #include "env_client.hpp"
 #include "eval_metrics.hpp"
 #include "policy.hpp"
+#include "step_csv.hpp"
 
 namespace lc::app {
 
@@ -33,11 +34,6 @@ namespace fs = std::filesystem;
 
 std::atomic<bool> g_eval_stop{false};
 extern "C" void on_eval_signal(int) { g_eval_stop = true; }
-
-const std::vector<std::string> kTraceColumns = {
-    "episode", "seed", "step", "sim_time_s", "v_F1", "d_F1", "v_R1", "d_R1", "v_F0", "d_F0", "v_R0", "d_R0",
-    "v_ego", "a_ego", "accel_commanded_mps2", "lane_change_commanded", "lane_change_executed", "ego_lane",
-    "ego_pos_m", "reward", "cost", "ttc_leader_s", "ttc_follower_s", "collided"};
 
 const std::vector<std::string> kEpisodeColumns = {"density", "controller", "episode", "seed", "steps", "return",
                                                   "cost", "collided", "truncated", "lane_changes",
@@ -64,7 +60,7 @@ std::string b01(bool x) { return x ? "1" : "0"; }
 struct ThreadResult {
   std::unique_ptr<EvalAccumulator> metrics;
   std::map<std::int64_t, std::vector<std::string>> episode_rows;           // by episode
-  std::map<std::int64_t, std::vector<std::vector<std::string>>> traces;    // by episode
+  std::map<std::int64_t, std::vector<std::string>> traces;                 // step_csv rows, by episode
 };
 
 class Evaluator {
@@ -134,7 +130,7 @@ class Evaluator {
       if (e) std::rethrow_exception(e);
     EvalAccumulator total(density, controller.label);
     std::map<std::int64_t, std::vector<std::string>> episode_rows;
-    std::map<std::int64_t, std::vector<std::vector<std::string>>> traces;
+    std::map<std::int64_t, std::vector<std::string>> traces;
     for (auto& r : results) {
       total.merge(*r.metrics);
       episode_rows.merge(r.episode_rows);
@@ -144,10 +140,11 @@ class Evaluator {
     char name[128];
     std::snprintf(name, sizeof(name), "traces/%s_d%g.csv", controller.label.c_str(), density);
     const fs::path trace_path = fs::path(options_.out_dir) / name;
-    fs::remove(trace_path);
-    CsvTable trace_csv(trace_path.string(), kTraceColumns);
+    std::ofstream trace_csv(trace_path, std::ios::trunc);
+    trace_csv << step_csv_header() << "\n";
     for (const auto& [_, rows] : traces)
-      for (const auto& row : rows) trace_csv.write_row(row);
+      for (const auto& row : rows) trace_csv << row << "\n";
+    if (!trace_csv) throw std::runtime_error("cannot write " + trace_path.string());
     return total.row();
   }
 
@@ -166,11 +163,11 @@ class Evaluator {
       params.time_limit_s = config_.env.time_limit_s;
       params.ego_driver = policy ? EgoDriver::kAgent : EgoDriver::kSumo;
       StepResult obs = client.reset(params);
-      out.metrics->begin_episode(obs);
+      EvalAccumulator episode(density, controller.label);  // this episode alone
+      episode.begin_episode(obs);
       const bool keep_trace = j < config_.eval.trace_episodes;
-      double ret = 0, cost = 0, speed_sum = 0, jerk_sum = 0, prev_accel = obs.state[kAEgo];
-      std::int64_t steps = 0, lane_changes = 0;
-      bool collided = false;
+      if (keep_trace) out.traces[j].push_back(step_csv_row(static_cast<int>(j), params.seed, Action{}, obs));
+      double cost = 0.0;
       while (true) {
         Action action;
         if (policy) {
@@ -178,31 +175,16 @@ class Evaluator {
           action = {a.accel_mps2, a.lane_change};
         }
         const StepResult r = client.step(action);
-        out.metrics->add_step(r);
-        ++steps;
-        ret += r.reward;
+        episode.add_step(r);
         cost += r.cost;
-        speed_sum += r.ego_speed_mps;
-        jerk_sum += std::abs(r.accel_executed_mps2 - prev_accel) / kStepLengthS;
-        prev_accel = r.accel_executed_mps2;
-        lane_changes += r.lane_change_executed ? 1 : 0;
-        collided = collided || r.collided;
-        if (keep_trace) {
-          std::vector<std::string> row = {std::to_string(j), std::to_string(params.seed), std::to_string(r.episode_step),
-                                          csv_number(r.sim_time_s)};
-          for (double x : r.state) row.push_back(csv_number(x));
-          row.insert(row.end(), {csv_number(r.accel_commanded_mps2), std::to_string(r.lane_change_commanded),
-                                 b01(r.lane_change_executed), std::to_string(r.ego_lane), csv_number(r.ego_pos_m),
-                                 csv_number(r.reward), csv_number(r.cost), csv_number(r.ttc_leader_s),
-                                 csv_number(r.ttc_follower_s), b01(r.collided)});
-          out.traces[j].push_back(std::move(row));
-        }
+        if (keep_trace) out.traces[j].push_back(step_csv_row(static_cast<int>(j), params.seed, action, r));
         if (r.terminated || r.truncated) {
+          const EvalRow e = episode.row();
           out.episode_rows[j] = {csv_number(density), controller.label, std::to_string(j), std::to_string(params.seed),
-                                 std::to_string(steps), csv_number(ret), csv_number(cost), b01(collided),
-                                 b01(r.truncated), std::to_string(lane_changes),
-                                 csv_number(speed_sum / static_cast<double>(steps)),
-                                 csv_number(jerk_sum / static_cast<double>(steps))};
+                                 std::to_string(e.steps), csv_number(e.avg_reward * static_cast<double>(e.steps)),
+                                 csv_number(cost), b01(e.collision_rate > 0), b01(r.truncated),
+                                 std::to_string(e.lane_changes), csv_number(e.avg_speed_mps), csv_number(e.avg_jerk_mps3)};
+          out.metrics->merge(episode);
           break;
         }
         obs = r;
