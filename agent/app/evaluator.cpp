@@ -70,19 +70,19 @@ class Evaluator {
   int run() {
     fs::create_directories(fs::path(options_.out_dir) / "traces");
     connect();
-    CsvTable eval_csv((fs::path(options_.out_dir) / "eval.csv").string(), kEvalColumns);
-    CsvTable episodes_csv((fs::path(options_.out_dir) / "eval_episodes.csv").string(), kEpisodeColumns);
-    std::vector<EvalRow> rows;
+    const std::string eval_csv = (fs::path(options_.out_dir) / "eval.csv").string();
+    CsvRows table;  // every row of eval.csv, earlier evaluations' included
     const auto start = std::chrono::steady_clock::now();
     for (double density : config_.eval.densities) {
       for (const auto& controller : options_.controllers) {
         if (g_eval_stop) break;
-        const EvalRow row = run_cell(density, controller, episodes_csv);
-        rows.push_back(row);
-        eval_csv.write_row({csv_number(row.density_veh_per_km), row.controller, std::to_string(row.episodes),
-                            csv_number(row.avg_reward), csv_number(row.collision_rate),
-                            csv_number(row.avg_accel_mps2), csv_number(row.avg_speed_mps),
-                            csv_number(row.avg_jerk_mps3), std::to_string(row.lane_changes)});
+        const EvalRow row = run_cell(density, controller);
+        table = merge_csv_rows(eval_csv, kEvalColumns,
+                               {{csv_number(row.density_veh_per_km), row.controller, std::to_string(row.episodes),
+                                 csv_number(row.avg_reward), csv_number(row.collision_rate),
+                                 csv_number(row.avg_accel_mps2), csv_number(row.avg_speed_mps),
+                                 csv_number(row.avg_jerk_mps3), std::to_string(row.lane_changes)}},
+                               2);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         spdlog::info("density {} {}: {} episodes, {} steps, avg reward {:.4f}, collisions {:.2f}%, speed {:.2f} m/s, "
                      "jerk {:.3f} m/s^3, lane changes {} ({:.0f} s so far)",
@@ -90,7 +90,7 @@ class Evaluator {
                      100.0 * row.collision_rate, row.avg_speed_mps, row.avg_jerk_mps3, row.lane_changes, wall);
       }
     }
-    write_markdown(rows);
+    write_markdown(table);
     for (auto& c : clients_) c->close();
     return g_eval_stop ? 130 : 0;
   }
@@ -110,7 +110,7 @@ class Evaluator {
       if (!c.policy_path.empty()) agent::Policy::load(c.policy_path);
   }
 
-  EvalRow run_cell(double density, const EvalController& controller, CsvTable& episodes_csv) {
+  EvalRow run_cell(double density, const EvalController& controller) {
     const std::size_t n = clients_.size();
     std::vector<ThreadResult> results(n);
     std::vector<std::exception_ptr> errors(n);
@@ -129,14 +129,16 @@ class Evaluator {
     for (auto& e : errors)
       if (e) std::rethrow_exception(e);
     EvalAccumulator total(density, controller.label);
-    std::map<std::int64_t, std::vector<std::string>> episode_rows;
+    std::map<std::int64_t, std::vector<std::string>> episode_rows;  // by episode
     std::map<std::int64_t, std::vector<std::string>> traces;
     for (auto& r : results) {
       total.merge(*r.metrics);
       episode_rows.merge(r.episode_rows);
       traces.merge(r.traces);
     }
-    for (const auto& [_, row] : episode_rows) episodes_csv.write_row(row);
+    CsvRows episodes;
+    for (const auto& [_, row] : episode_rows) episodes.push_back(row);
+    merge_csv_rows((fs::path(options_.out_dir) / "eval_episodes.csv").string(), kEpisodeColumns, episodes, 2);
     char name[128];
     std::snprintf(name, sizeof(name), "traces/%s_d%g.csv", controller.label.c_str(), density);
     const fs::path trace_path = fs::path(options_.out_dir) / name;
@@ -192,20 +194,26 @@ class Evaluator {
     }
   }
 
-  void write_markdown(const std::vector<EvalRow>& rows) const {
+  // eval.md: every row of eval.csv in table order (density, then controller), each followed by the
+  // paper's row for the same density and algorithm.
+  void write_markdown(CsvRows table) const {
+    std::sort(table.begin(), table.end(), [](const auto& a, const auto& b) {
+      const double da = std::stod(a[0]), db = std::stod(b[0]);
+      return da != db ? da < db : a[1] < b[1];
+    });
     std::ostringstream md;
     md << "| density (veh/km) | controller | source | episodes | avg reward | collision rate | avg accel (m/s^2) "
           "| avg speed (m/s) | avg jerk (m/s^3) | lane changes |\n";
     md << "|---|---|---|---|---|---|---|---|---|---|\n";
     char buf[512];
-    for (const auto& r : rows) {
-      std::snprintf(buf, sizeof(buf), "| %g | %s | ours | %lld | %.4f | %.2f%% | %.3f | %.2f | %.3f | %lld |\n",
-                    r.density_veh_per_km, r.controller.c_str(), static_cast<long long>(r.episodes), r.avg_reward,
-                    100.0 * r.collision_rate, r.avg_accel_mps2, r.avg_speed_mps, r.avg_jerk_mps3,
-                    static_cast<long long>(r.lane_changes));
+    for (const auto& r : table) {
+      const double density = std::stod(r[0]);
+      std::snprintf(buf, sizeof(buf), "| %g | %s | ours | %s | %.4f | %.2f%% | %.3f | %.2f | %.3f | %s |\n", density,
+                    r[1].c_str(), r[2].c_str(), std::stod(r[3]), 100.0 * std::stod(r[4]), std::stod(r[5]),
+                    std::stod(r[6]), std::stod(r[7]), r[8].c_str());
       md << buf;
       for (const auto& p : kPaperRows)
-        if (p.density == r.density_veh_per_km && r.controller == p.controller)
+        if (p.density == density && r[1] == p.controller)
           md << "| " << p.density << " | " << p.controller << " | paper | 400 | " << p.values << " |\n";
     }
     std::ofstream out(fs::path(options_.out_dir) / "eval.md", std::ios::trunc);

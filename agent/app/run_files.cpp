@@ -1,5 +1,6 @@
 #include "run_files.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -37,6 +38,57 @@ void CsvTable::write_row(const std::vector<std::string>& values) {
     throw std::logic_error(path_ + ": row has " + std::to_string(values.size()) + " values for " +
                            std::to_string(columns_.size()) + " columns");
   out_ << join(values) << "\n" << std::flush;
+}
+
+namespace {
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  for (char ch : line) {
+    if (ch == ',') {
+      out.push_back(field);
+      field.clear();
+    } else {
+      field.push_back(ch);
+    }
+  }
+  out.push_back(field);
+  return out;
+}
+}  // namespace
+
+CsvRows merge_csv_rows(const std::string& path, const std::vector<std::string>& columns, const CsvRows& new_rows,
+                       std::size_t key_columns) {
+  auto key = [&](const std::vector<std::string>& row) {
+    return std::vector<std::string>(row.begin(), row.begin() + static_cast<long>(std::min(key_columns, row.size())));
+  };
+  CsvRows merged;
+  if (std::filesystem::exists(path)) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);
+    if (line != join(columns)) throw std::runtime_error(path + ": existing file has a different header; not merging");
+    while (std::getline(in, line)) {
+      if (line.empty()) continue;
+      auto row = split_csv_line(line);
+      bool replaced = false;
+      for (const auto& n : new_rows) replaced = replaced || key(n) == key(row);
+      if (!replaced) merged.push_back(std::move(row));
+    }
+  }
+  for (const auto& n : new_rows) {
+    if (n.size() != columns.size()) throw std::logic_error(path + ": merged row has the wrong number of values");
+    merged.push_back(n);
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << join(columns) << "\n";
+    for (const auto& row : merged) out << join(row) << "\n";
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+  return merged;
 }
 
 std::string csv_number(double x) {

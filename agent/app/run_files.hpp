@@ -26,6 +26,15 @@ class CsvTable {
   std::ofstream out_;
 };
 
+// Rows of a CSV table as strings.
+using CsvRows = std::vector<std::vector<std::string>>;
+
+// Merges new_rows into the CSV file at path (created when missing): old rows whose first key_columns
+// values equal a new row's are replaced, the others kept; written atomically (temporary file, rename).
+// Returns all rows now in the file. Throws std::runtime_error naming the file when its header differs.
+CsvRows merge_csv_rows(const std::string& path, const std::vector<std::string>& columns, const CsvRows& new_rows,
+                       std::size_t key_columns);
+
 // Formats a number for CSV: integers as such, others with 6 significant digits, inf/nan as "inf"/"nan".
 std::string csv_number(double x);
 

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # PASAC-PIDLag gradient steps/s of agent_core against the PyTorch reference, one thread each, in the same run;
 # then the resident memory of an agent with a full 1e6-transition replay buffer.
-# usage: bench/agent/run.sh [--rounds N] [--updates N]   (build dir: $BUILD_DIR, default <repo>/build-agent)
+# usage: bench/agent/run.sh [--rounds N] [--updates N]   (build dir: $LC_BUILD_DIR, default <repo>/build)
 # Last line: bench agent: agent_updates_per_s=X torch_updates_per_s=Y ratio=R rss_mb_full_buffer=M
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
-build="${BUILD_DIR:-$repo/build-agent}"
+build="${LC_BUILD_DIR:-$repo/build}"
 rounds=3
 updates=300
 while [[ $# -gt 0 ]]; do

@@ -40,6 +40,16 @@ grep -q '| 15 | sumo | ours | 2 |' "$tmp/eval/eval.md" || fail "eval.md table"
 [ "$(tail -n +2 "$tmp/eval/eval_episodes.csv" | wc -l)" -eq 4 ] || fail "eval_episodes.csv should list 4 episodes"
 [ -s "$tmp/eval/traces/smoke_d15.csv" ] && [ -s "$tmp/eval/traces/sumo_d15.csv" ] || fail "traces missing"
 [ -s "$tmp/eval/plots/smoke_d15_first.png" ] && [ -s "$tmp/eval/plots/sumo_d15_first.png" ] || fail "episode plots missing"
+# A second evaluation into the same folder replaces its own rows and keeps the others.
+"$root/launch_scripts/eval.sh" --bridges 1 --no-sumo-driver --policy "smoke=$run/policy.lcp" --episodes 1 --densities 15 \
+  --out "$tmp/eval"
+[ "$(grep -c '^15,smoke,' "$tmp/eval/eval.csv")" -eq 1 ] && grep -q '^15,smoke,1,' "$tmp/eval/eval.csv" \
+  || fail "the second evaluation did not replace the policy's row"
+grep -q '^15,sumo,2,' "$tmp/eval/eval.csv" || fail "the second evaluation lost SUMO's row"
+[ "$(tail -n +2 "$tmp/eval/eval_episodes.csv" | wc -l)" -eq 3 ] || fail "eval_episodes.csv should now list 1 + 2 episodes"
+grep -q '| 15 | sumo | ours | 2 |' "$tmp/eval/eval.md" && grep -q '| 15 | smoke | ours | 1 |' "$tmp/eval/eval.md" \
+  || fail "eval.md does not show both rows"
+
 "$root/launch_scripts/plots.sh" --train "smoke=$run" --out "$tmp/plots"
 [ -s "$tmp/plots/training_curves.png" ] || fail "no training curve drawn"
 echo "pipeline smoke test passed"
