@@ -139,8 +139,9 @@ StepResult SumoEnvironment::reset(const ResetParams& params) {
     if (!out) throw EnvError("sumo_error", "reset: cannot write the episode route file " + route_path);
   }
 
+  // "--start true": a sumo-gui reloaded over TraCI otherwise waits for its play button (sumo ignores it).
   std::vector<std::string> args = {"-c", m.config.sumocfg_path, "-r", route_path, "--seed",
-                                   std::to_string(layout.sumo_seed)};
+                                   std::to_string(layout.sumo_seed), "--start", "true"};
   if (m.config.sublane) {
     args.push_back("--lateral-resolution");
     args.push_back(std::to_string(kSublaneResolutionM));
