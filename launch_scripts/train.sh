@@ -74,7 +74,7 @@ lc_log "${cmd[*]}"
 status=0
 # In the background so a Ctrl-C reaches the agent (it saves a checkpoint) before the trap stops the stacks.
 agent_pid=""
-trap 'lc_log "interrupted"; if [ -n "$agent_pid" ]; then kill -INT "$agent_pid" 2>/dev/null; wait "$agent_pid" || true; fi; exit 130' INT TERM
+trap 'lc_log "interrupted"; if [ -n "$agent_pid" ]; then kill -INT "$agent_pid" 2>/dev/null || true; wait "$agent_pid" || true; fi; exit 130' INT TERM
 "${cmd[@]}" &
 agent_pid=$!
 wait "$agent_pid" || status=$?

@@ -232,6 +232,7 @@ int evaluate(const TrainConfig& config, const EvalOptions& options) {
   g_eval_stop = false;
   struct sigaction sa {};
   sa.sa_handler = on_eval_signal;
+  sa.sa_flags = SA_RESTART;  // blocking socket calls go on; the loop checks the flag between episodes
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);

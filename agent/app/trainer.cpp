@@ -130,8 +130,13 @@ class Trainer {
       loop();
       status = g_stop_requested ? 130 : 0;
     } catch (const std::exception& e) {
-      log_->error("training stopped: {}", e.what());
-      status = 1;
+      if (g_stop_requested) {
+        log_->info("interrupted during a request: {}", e.what());
+        status = 130;
+      } else {
+        log_->error("training stopped: {}", e.what());
+        status = 1;
+      }
     }
     stop_learner();
     finish(status);
@@ -204,6 +209,7 @@ class Trainer {
     g_stop_requested = false;
     struct sigaction sa {};
     sa.sa_handler = on_stop_signal;
+    sa.sa_flags = SA_RESTART;  // blocking socket calls go on; the loop checks the flag between steps
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
