@@ -41,7 +41,8 @@ def main():
 
     fig, axes = plt.subplots(2, 2, figsize=(12, 8), sharex=True)
     (ax_ret, ax_cost), (ax_lam, ax_col) = axes
-    for spec in a.run:
+    for index, spec in enumerate(a.run):
+        color = f"C{index}"  # one colour per run in every panel
         label, _, run_dir = spec.partition("=")
         if not run_dir:
             raise SystemExit(f"--run expects LABEL=RUN_DIR, got {spec!r}")
@@ -49,17 +50,18 @@ def main():
         if not eps:
             raise SystemExit(f"{run_dir}/episodes.csv has no episodes")
         x = [int(e["global_step"]) for e in eps]
-        ax_ret.plot(x, smooth([float(e["return"]) for e in eps], a.smooth), label=label)
-        ax_cost.plot(x, smooth([float(e["cost"]) for e in eps], a.smooth), label=label)
-        ax_col.plot(x, smooth([float(e["collided"]) for e in eps], a.smooth), label=label)
+        ax_ret.plot(x, smooth([float(e["return"]) for e in eps], a.smooth), label=label, color=color)
+        ax_cost.plot(x, smooth([float(e["cost"]) for e in eps], a.smooth), label=label, color=color)
+        ax_col.plot(x, smooth([float(e["collided"]) for e in eps], a.smooth), label=label, color=color)
         prog = read_csv(os.path.join(run_dir, "progress.csv"))
         lam = [(int(r["global_step"]), float(r["lagrangian/lambda"])) for r in prog
-               if r.get("lagrangian/lambda", "") not in ("", "nan")]
+               if r.get("lagrangian/lambda", "") not in ("", "nan") and float(r["lagrangian/lambda"]) > 0]
         if lam:
-            ax_lam.plot([s for s, _ in lam], [v for _, v in lam], label=label)
+            ax_lam.plot([s for s, _ in lam], [v for _, v in lam], label=label, color=color)
     ax_ret.set_ylabel("episodic return (all five terms)")
     ax_cost.set_ylabel("episodic cost (TTC < 2.7 s steps)")
-    ax_lam.set_ylabel("lambda")
+    ax_lam.set_ylabel("lambda (log scale)")
+    ax_lam.set_yscale("log")
     ax_col.set_ylabel(f"collision rate ({a.smooth}-episode mean)")
     for ax in axes.flat:
         ax.grid(alpha=0.3)
