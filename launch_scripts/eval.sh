@@ -45,12 +45,8 @@ fi
 
 lc_ensure_built
 mkdir -p "$out"
-bridge_flags=()
-for i in $(seq "$bridges"); do
-  lc_start_stack "$out/logs/stack$i" "$gui" bridge_args sumo_args
-  bridge_flags+=(--bridge "127.0.0.1:$lc_stack_bridge_port")
-done
-cmd=("$(lc_build_dir)/bin/agent" eval "${bridge_flags[@]}" --out "$out")
+lc_start_stacks "$bridges" "$out/logs/stack" "$gui" bridge_args sumo_args
+cmd=("$(lc_build_dir)/bin/agent" eval "${lc_stack_bridge_flags[@]}" --out "$out")
 for p in "${policies[@]}"; do cmd+=(--policy "$p"); done
 if [ "$sumo_driver" = 1 ]; then cmd+=(--sumo-driver); fi
 cmd+=("${eval_args[@]}")

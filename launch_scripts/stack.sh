@@ -24,3 +24,14 @@ lc_start_stack() {
   lc_log "$sumo_binary (pid $sumo_pid, TraCI port $sumo_port) + traci_bridge (pid $bridge_pid, port $bridge_port); logs in $logs"
   lc_stack_bridge_port="$bridge_port"
 }
+
+# lc_start_stacks N LOGPREFIX GUI BRIDGE_ARGS_NAME SUMO_ARGS_NAME: starts N pairs (logs in LOGPREFIX1..N)
+# and sets the array lc_stack_bridge_flags to "--bridge 127.0.0.1:PORT" for each, for the agent.
+lc_start_stacks() {
+  local n="$1" prefix="$2" gui="$3" i
+  lc_stack_bridge_flags=()
+  for i in $(seq "$n"); do
+    lc_start_stack "$prefix$i" "$gui" "$4" "$5"
+    lc_stack_bridge_flags+=(--bridge "127.0.0.1:$lc_stack_bridge_port")
+  done
+}

@@ -56,13 +56,9 @@ if [ -z "$resume" ] && [ -e "$run_dir/checkpoints/latest.ckpt" ]; then
   lc_die "$run_dir already holds a run: continue it with --resume $run_dir, or pick --run-name"
 fi
 mkdir -p "$run_dir"
-bridge_flags=()
-for i in $(seq "$bridges"); do
-  lc_start_stack "$run_dir/stack$i" "$gui" bridge_args sumo_args
-  bridge_flags+=(--bridge "127.0.0.1:$lc_stack_bridge_port")
-done
+lc_start_stacks "$bridges" "$run_dir/stack" "$gui" bridge_args sumo_args
 
-cmd=("$(lc_build_dir)/bin/agent" train "${bridge_flags[@]}")
+cmd=("$(lc_build_dir)/bin/agent" train "${lc_stack_bridge_flags[@]}")
 if [ -n "$resume" ]; then
   cmd+=(--resume "$resume")
 else

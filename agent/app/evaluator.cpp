@@ -1,7 +1,5 @@
 #include "evaluator.hpp"
 
-#include <signal.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -22,6 +20,7 @@
 #include "eval_metrics.hpp"
 #include "policy.hpp"
 #include "step_csv.hpp"
+#include "stop_signal.hpp"
 
 namespace lc::app {
 
@@ -31,9 +30,6 @@ const std::vector<std::string> kEvalColumns = {"density",    "controller", "epis
 namespace {
 
 namespace fs = std::filesystem;
-
-std::atomic<bool> g_eval_stop{false};
-extern "C" void on_eval_signal(int) { g_eval_stop = true; }
 
 const std::vector<std::string> kEpisodeColumns = {"density", "controller", "episode", "seed", "steps", "return",
                                                   "cost", "collided", "truncated", "lane_changes",
@@ -75,7 +71,7 @@ class Evaluator {
     const auto start = std::chrono::steady_clock::now();
     for (double density : config_.eval.densities) {
       for (const auto& controller : options_.controllers) {
-        if (g_eval_stop) break;
+        if (stop_requested()) break;
         const EvalRow row = run_cell(density, controller);
         table = merge_csv_rows(eval_csv, kEvalColumns,
                                {{csv_number(row.density_veh_per_km), row.controller, std::to_string(row.episodes),
@@ -92,7 +88,7 @@ class Evaluator {
     }
     write_markdown(table);
     for (auto& c : clients_) c->close();
-    return g_eval_stop ? 130 : 0;
+    return stop_requested() ? 130 : 0;
   }
 
  private:
@@ -156,7 +152,7 @@ class Evaluator {
     std::optional<agent::Policy> policy;
     if (!controller.policy_path.empty()) policy = agent::Policy::load(controller.policy_path);
     agent::Rng unused_rng(0);  // deterministic acting draws nothing
-    for (auto j = static_cast<std::int64_t>(first); j < config_.eval.episodes && !g_eval_stop;
+    for (auto j = static_cast<std::int64_t>(first); j < config_.eval.episodes && !stop_requested();
          j += static_cast<std::int64_t>(stride)) {
       ResetParams params;
       params.seed = config_.eval.seed_base + static_cast<std::uint64_t>(j);
@@ -228,14 +224,7 @@ class Evaluator {
 }  // namespace
 
 int evaluate(const TrainConfig& config, const EvalOptions& options) {
-  ::signal(SIGPIPE, SIG_IGN);
-  g_eval_stop = false;
-  struct sigaction sa {};
-  sa.sa_handler = on_eval_signal;
-  sa.sa_flags = SA_RESTART;  // blocking socket calls go on; the loop checks the flag between episodes
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  install_stop_signals();
   Evaluator evaluator(config, options);
   return evaluator.run();
 }

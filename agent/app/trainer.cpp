@@ -7,8 +7,6 @@
 // everything runs on one thread, and the same seed gives the same run.
 #include "trainer.hpp"
 
-#include <signal.h>
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -27,15 +25,13 @@
 #include "env_client.hpp"
 #include "json_codec.hpp"
 #include "pasac_agent.hpp"
+#include "stop_signal.hpp"
 
 namespace lc::app {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-std::atomic<bool> g_stop_requested{false};
-extern "C" void on_stop_signal(int) { g_stop_requested = true; }
 
 // Bookkeeping of one running episode.
 struct EpisodeStats {
@@ -123,14 +119,14 @@ class Trainer {
     setup_run_folder();
     create_agent();
     start_episodes();
-    install_signal_handlers();
+    install_stop_signals();
     int status = 0;
     try {
       if (config_.train.overlap) start_learner();
       loop();
-      status = g_stop_requested ? 130 : 0;
+      status = stop_requested() ? 130 : 0;
     } catch (const std::exception& e) {
-      if (g_stop_requested) {
+      if (stop_requested()) {
         log_->info("interrupted during a request: {}", e.what());
         status = 130;
       } else {
@@ -205,22 +201,12 @@ class Trainer {
     w.obs = w.client->reset(episode_params(config_, w.episode.seed));
   }
 
-  static void install_signal_handlers() {
-    g_stop_requested = false;
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sa.sa_flags = SA_RESTART;  // blocking socket calls go on; the loop checks the flag between steps
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
-  }
-
   // --- the loop ----------------------------------------------------------------------------------
   void loop() {
     const std::int64_t total = config_.train.total_steps;
     last_log_time_ = start_time_ = Clock::now();
     last_log_step_ = static_cast<std::int64_t>(env_steps_);
-    while (static_cast<std::int64_t>(env_steps_) < total && !g_stop_requested) {
+    while (static_cast<std::int64_t>(env_steps_) < total && !stop_requested()) {
       Worker& w = workers_[static_cast<std::size_t>(env_steps_ % workers_.size())];
       const agent::HybridAction action = choose_action(w.obs);
       const StepResult next = w.client->step({action.accel_mps2, action.lane_change});
@@ -380,7 +366,7 @@ class Trainer {
     std::unique_lock lock(progress_mu_);
     progress_cv_.notify_all();
     progress_cv_.wait(lock, [&] {
-      return learner_failed_ || g_stop_requested || grad_steps_ + 1 >= updates_due(env_steps_);
+      return learner_failed_ || stop_requested() || grad_steps_ + 1 >= updates_due(env_steps_);
     });
     if (learner_failed_) throw std::runtime_error("learner thread: " + learner_error_);
   }
@@ -501,7 +487,6 @@ class Trainer {
 }  // namespace
 
 int train(const TrainConfig& config, const TrainOptions& options) {
-  ::signal(SIGPIPE, SIG_IGN);
   Trainer trainer(config, options);
   return trainer.run();
 }
