@@ -4,12 +4,11 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <chrono>
 #include <csignal>
 #include <iostream>
 
 #include "env/sumo_environment.hpp"
+#include "scripted_loop.hpp"
 
 int main(int argc, char** argv) {
   lc::SumoEnvConfig config;
@@ -25,36 +24,15 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGPIPE, SIG_IGN);
 
-  using clock = std::chrono::steady_clock;
   try {
     lc::SumoEnvironment env(config);
     env.connect();
-    long resets = 0, decisions = 0;
-    double reset_s = 0.0;
-    const auto t0 = clock::now();
-    auto tr = clock::now();
-    lc::StepResult obs = env.reset(reset);
-    reset_s += std::chrono::duration<double>(clock::now() - tr).count();
-    for (long k = 0; k < steps; ++k) {
-      if (obs.terminated || obs.truncated) {
-        tr = clock::now();
-        obs = env.reset(reset);
-        reset_s += std::chrono::duration<double>(clock::now() - tr).count();
-        ++resets;
-      }
-      const double v = obs.state[lc::kVEgo];
-      const double accel = std::clamp(0.5 * (15.0 - v) - (obs.state[lc::kDF0] < 15.0 ? 3.0 : 0.0), lc::kAccelMinMps2,
-                                      lc::kAccelMaxMps2);
-      int lane_change = lc::kKeepLane;
-      if (obs.lane_change_allowed && (decisions++ % 15) == 7) lane_change = lc::kChangeLane;
-      obs = env.step(lc::Action{accel, lane_change});
-    }
-    const double total_s = std::chrono::duration<double>(clock::now() - t0).count();
+    const lc::bench::LoopTiming t = lc::bench::run_scripted_loop(env, reset, steps);
     env.close();
     std::cout << fmt::format("env_direct_steps_per_s={:.1f} step_only_steps_per_s={:.1f} steps={} resets={} "
                              "mean_reset_ms={:.2f}\n",
-                             static_cast<double>(steps) / total_s, static_cast<double>(steps) / (total_s - reset_s),
-                             steps, resets, 1000.0 * reset_s / static_cast<double>(resets + 1));
+                             static_cast<double>(t.steps) / t.total_s, static_cast<double>(t.steps) / (t.total_s - t.reset_s),
+                             t.steps, t.resets, 1000.0 * t.reset_s / static_cast<double>(t.resets + 1));
   } catch (const std::exception& e) {
     std::cerr << "env_direct_bench: " << e.what() << '\n';
     return 1;
