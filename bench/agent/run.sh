@@ -28,6 +28,8 @@ export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
 # Alternate the two programs; keep each one's best round (the machine is shared, noise only slows things down).
 best_agent=0
 best_torch=0
+all_agent=()
+all_torch=()
 for ((r = 1; r <= rounds; ++r)); do
   line="$("$bench" --updates "$updates")"
   echo "round $r agent: $line"
@@ -35,6 +37,8 @@ for ((r = 1; r <= rounds; ++r)); do
   line="$(/usr/bin/python3 "$reference" --threads 1 --updates "$updates")"
   echo "round $r torch: $line"
   t="$(sed -n 's/.*torch_pasac_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$line")"
+  all_agent+=("$a")
+  all_torch+=("$t")
   best_agent="$(awk -v x="$a" -v y="$best_agent" 'BEGIN { print (x > y) ? x : y }')"
   best_torch="$(awk -v x="$t" -v y="$best_torch" 'BEGIN { print (x > y) ? x : y }')"
 done
@@ -42,5 +46,10 @@ mem_line="$("$bench" --fill-buffer)"
 echo "full buffer: $mem_line"
 rss="$(sed -n 's/.*rss_mb_full_buffer=\([0-9.]*\).*/\1/p' <<<"$mem_line")"
 ratio="$(awk -v a="$best_agent" -v t="$best_torch" 'BEGIN { printf "%.2f", a / t }')"
+# Medians too: on a shared VM one lucky round can move a best-of ratio a lot.
+median() { printf '%s\n' "$@" | sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+med_agent="$(median "${all_agent[@]}")"
+med_torch="$(median "${all_torch[@]}")"
+echo "medians over $rounds rounds: agent_updates_per_s=$med_agent torch_updates_per_s=$med_torch ratio=$(awk -v a="$med_agent" -v t="$med_torch" 'BEGIN { printf "%.2f", a / t }')"
 echo "machine: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "bench agent: agent_updates_per_s=$best_agent torch_updates_per_s=$best_torch ratio=$ratio rss_mb_full_buffer=$rss"
