@@ -19,6 +19,7 @@
 #include "env_client.hpp"
 #include "eval_metrics.hpp"
 #include "policy.hpp"
+#include "lane_change_shield.hpp"
 #include "step_csv.hpp"
 #include "stop_signal.hpp"
 
@@ -169,7 +170,9 @@ class Evaluator {
       while (true) {
         Action action;
         if (policy) {
-          const agent::HybridAction a = policy->act(obs.state, obs.lane_change_allowed, true, unused_rng);
+          const bool allowed =
+              obs.lane_change_allowed && (!config_.eval.lane_change_shield || lane_change_is_safe(obs.state));
+          const agent::HybridAction a = policy->act(obs.state, allowed, true, unused_rng);
           action = {a.accel_mps2, a.lane_change};
         }
         const StepResult r = client.step(action);
