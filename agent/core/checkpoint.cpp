@@ -129,6 +129,15 @@ Header get_header(BinaryReader& r) {
   r.get_array(h.high.data(), n, "state_high");
   return h;
 }
+
+// The header of the checkpoint at path; errors name the file.
+Header header_of(BinaryReader& r, const std::string& path) {
+  try {
+    return get_header(r);
+  } catch (const CheckpointError& e) {
+    throw CheckpointError(path + ": " + e.what());
+  }
+}
 }  // namespace
 
 void PasacAgent::write_state(BinaryWriter& w, bool include_buffer) const {
@@ -224,30 +233,16 @@ void PasacAgent::save_checkpoint(const std::string& path, bool include_buffer) c
 std::unique_ptr<PasacAgent> PasacAgent::load_checkpoint(const std::string& path) {
   const std::string payload = read_container(path, kCheckpointMagic, kCheckpointVersion);
   BinaryReader r(payload);
-  Header header;
-  try {
-    header = get_header(r);
-  } catch (const CheckpointError& e) {
-    throw CheckpointError(path + ": " + e.what());
-  }
+  const Header header = header_of(r, path);
   auto agent = std::make_unique<PasacAgent>(header.config, header.low, header.high);
-  try {
-    agent->read_state(r, path);
-  } catch (const CheckpointError& e) {
-    throw CheckpointError(std::string(e.what()).rfind(path, 0) == 0 ? e.what() : path + ": " + e.what());
-  }
+  agent->read_state_of(r, path);
   return agent;
 }
 
 void PasacAgent::restore_checkpoint(const std::string& path) {
   const std::string payload = read_container(path, kCheckpointMagic, kCheckpointVersion);
   BinaryReader r(payload);
-  Header header;
-  try {
-    header = get_header(r);
-  } catch (const CheckpointError& e) {
-    throw CheckpointError(path + ": " + e.what());
-  }
+  const Header header = header_of(r, path);
   const PasacConfig& c = header.config;
   if (c.algorithm != config_.algorithm)
     throw CheckpointError(path + ": algorithm " + algorithm_name(c.algorithm) + " does not match this agent's " +
@@ -262,6 +257,10 @@ void PasacAgent::restore_checkpoint(const std::string& path) {
                           std::to_string(config_.buffer_capacity));
   if (c.jc_window_episodes != config_.jc_window_episodes)
     throw CheckpointError(path + ": jc_window_episodes does not match this agent's");
+  read_state_of(r, path);
+}
+
+void PasacAgent::read_state_of(BinaryReader& r, const std::string& path) {
   try {
     read_state(r, path);
   } catch (const CheckpointError& e) {

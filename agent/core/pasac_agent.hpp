@@ -96,6 +96,8 @@ class PasacAgent {
  private:
   void write_state(BinaryWriter& w, bool include_buffer) const;
   void read_state(BinaryReader& r, const std::string& path);
+  // read_state with every error prefixed by the file's path.
+  void read_state_of(BinaryReader& r, const std::string& path);
 
   PasacConfig config_;                 // settings
   ObsNormalizer normalizer_;           // raw -> scaled state
