@@ -2,9 +2,10 @@
 # Trains PASAC-PIDLag (default) or PASAC with the paper's settings: starts SUMO + traci_bridge (one pair per
 # --bridges), runs `agent train`, stops everything on exit or Ctrl-C (the agent saves a checkpoint first).
 # Usage:
-#   launch_scripts/train.sh [--algorithm pasac_pidlag|pasac] [--quick] [--bridges 1] [--gui] [--sublane]
-#                           [agent train args...] [-- sumo args...]
+#   launch_scripts/train.sh [--algorithm pasac_pidlag|pasac] [--quick] [--shield] [--bridges 1] [--gui]
+#                           [--sublane] [agent train args...] [-- sumo args...]
 #   --quick      a short run: 20,000 steps, learning from step 2,000 (the full run is 400,000 steps)
+#   --shield     train with the lane-change shield (--set agent.lane_change_shield=true; not the paper)
 #   --runs-dir   where run folders go (default runs/)
 #   agent train args, e.g. --seed 2 --run-name my_run --set pid.pid_form=incremental --resume runs/NAME
 # The run folder is runs/<algorithm>_s<seed> unless --run-name is given; SUMO and bridge logs go to
@@ -31,13 +32,14 @@ while [ $# -gt 0 ]; do
     --bridges) bridges="$2"; shift ;;
     --gui) gui=1 ;;
     --quick) quick=1 ;;
+    --shield) agent_args+=(--set agent.lane_change_shield=true) ;;
     --sublane) bridge_args+=(--sublane) ;;
     --run-name) run_name="$2"; shift ;;
     --runs-dir) runs_dir="$2"; shift ;;
     --resume) resume="$2"; shift ;;
     --seed) seed="$2"; shift ;;
     --) shift; sumo_args=("$@"); break ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
     *) agent_args+=("$1") ;;
   esac
   shift

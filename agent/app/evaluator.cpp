@@ -70,6 +70,15 @@ class Evaluator {
     const std::string eval_csv = (fs::path(options_.out_dir) / "eval.csv").string();
     CsvRows table;  // every row of eval.csv, earlier evaluations' included
     const auto start = std::chrono::steady_clock::now();
+    for (const auto& controller : options_.controllers) {
+      if (controller.policy_path.empty()) continue;
+      const agent::ShieldSettings s = shield_of(agent::Policy::load(controller.policy_path));
+      if (s.enabled)
+        spdlog::info("{}: lane-change shield on (target-lane gaps >= {} m, TTCs >= {} s)", controller.label, s.min_gap_m,
+                     s.min_ttc_s);
+      else
+        spdlog::info("{}: lane-change shield off", controller.label);
+    }
     for (double density : config_.eval.densities) {
       for (const auto& controller : options_.controllers) {
         if (stop_requested()) break;
@@ -93,6 +102,16 @@ class Evaluator {
   }
 
  private:
+  // The shield a policy acts with: its training shield; eval.lane_change_shield adds the default one to any policy.
+  agent::ShieldSettings shield_of(const agent::Policy& policy) const {
+    agent::ShieldSettings shield = policy.shield();
+    if (config_.eval.lane_change_shield && !shield.enabled) {
+      shield = agent::ShieldSettings{};
+      shield.enabled = true;
+    }
+    return shield;
+  }
+
   void connect() {
     if (options_.bridges.empty()) throw std::invalid_argument("no --bridge given");
     if (options_.controllers.empty()) throw std::invalid_argument("no controller given (--policy or --sumo-driver)");
@@ -152,6 +171,7 @@ class Evaluator {
                     std::size_t stride, ThreadResult& out) {
     std::optional<agent::Policy> policy;
     if (!controller.policy_path.empty()) policy = agent::Policy::load(controller.policy_path);
+    const agent::ShieldSettings shield = policy ? shield_of(*policy) : agent::ShieldSettings{};
     agent::Rng unused_rng(0);  // deterministic acting draws nothing
     for (auto j = static_cast<std::int64_t>(first); j < config_.eval.episodes && !stop_requested();
          j += static_cast<std::int64_t>(stride)) {
@@ -170,8 +190,7 @@ class Evaluator {
       while (true) {
         Action action;
         if (policy) {
-          const bool allowed =
-              obs.lane_change_allowed && (!config_.eval.lane_change_shield || lane_change_is_safe(obs.state));
+          const bool allowed = shielded_lane_change_allowed(obs, shield);
           const agent::HybridAction a = policy->act(obs.state, allowed, true, unused_rng);
           action = {a.accel_mps2, a.lane_change};
         }

@@ -1,21 +1,16 @@
-// A lane-change shield for evaluation studies (not part of the paper): a change is allowed only when the
-// target lane's gaps look safe. Pure logic on the 10-dim state.
+// The lane-change shield (not part of the paper; settings in agent::ShieldSettings): a change is allowed only
+// when the target lane's gaps and TTCs look safe. Pure logic on the 10-dim state.
 #pragma once
 
 #include <array>
 
 #include "env_types.hpp"
+#include "pasac_config.hpp"
 
 namespace lc::app {
 
-// Thresholds of the shield.
-struct ShieldLimits {
-  double min_gap_m = 10.0;  // minimum front and rear bumper gap on the target lane, m
-  double min_ttc_s = 2.7;   // minimum TTC to the target lane's rear vehicle (and to its front one), s
-};
-
-// True when changing to the other lane now keeps both target-lane gaps and TTCs above the limits.
-inline bool lane_change_is_safe(const std::array<double, kStateDim>& s, const ShieldLimits& limits = {}) {
+// True when changing to the other lane now keeps both target-lane gaps and TTCs at or above the limits.
+inline bool lane_change_is_safe(const std::array<double, kStateDim>& s, const agent::ShieldSettings& limits = {}) {
   const double v = s[kVEgo];
   if (s[kDR1] < limits.min_gap_m || s[kDF1] < limits.min_gap_m) return false;
   const double rear_closing = s[kVR1] - v;   // > 0: the new follower is faster
@@ -23,6 +18,11 @@ inline bool lane_change_is_safe(const std::array<double, kStateDim>& s, const Sh
   if (rear_closing > 0 && s[kDR1] / rear_closing < limits.min_ttc_s) return false;
   if (front_closing > 0 && s[kDF1] / front_closing < limits.min_ttc_s) return false;
   return true;
+}
+
+// lane_change_allowed as the policy sees it: the bridge's decision-step flag, and a safe gap when shielded.
+inline bool shielded_lane_change_allowed(const StepResult& obs, const agent::ShieldSettings& shield) {
+  return obs.lane_change_allowed && (!shield.enabled || lane_change_is_safe(obs.state, shield));
 }
 
 }  // namespace lc::app

@@ -7,6 +7,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "blas_kernel.hpp"
 #include "evaluator.hpp"
 #include "pasac_agent.hpp"
 #include "trainer.hpp"
@@ -27,6 +28,8 @@ std::vector<BridgeAddress> parse_bridges(const std::vector<std::string>& texts) 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // AVX-512 GEMM kernels where OpenBLAS would pick AVX2 ones (blas_kernel.hpp): before any output.
+  lc::agent::reexec_with_preferred_blas_core(argv);
   CLI::App app{"agent: PASAC / PASAC-PIDLag for safe lane changes, over traci_bridge"};
   app.require_subcommand(1);
 

@@ -133,6 +133,9 @@ const std::vector<Field>& fields() {
     f.push_back(boolean("agent", "normalize_observations", "scale states from the env spec's bounds to [-1, 1] (true)", [](TrainConfig& c) -> bool& { return c.agent.normalize_observations; }));
     f.push_back(boolean("agent", "critic_action_scaled", "critics see (a_c - b) / k in [-1, 1] instead of m/s^2 (true)", [](TrainConfig& c) -> bool& { return c.agent.critic_action_scaled; }));
     f.push_back(boolean("agent", "logprob_includes_scale", "log pi_c includes -log k, the density of a_c in m/s^2 (true)", [](TrainConfig& c) -> bool& { return c.agent.logprob_includes_scale; }));
+    f.push_back(boolean("agent", "lane_change_shield", "mask lane changes into unsafe gaps when acting and in every target, and keep the mask with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.agent.lane_change_shield.enabled; }));
+    f.push_back(number("agent", "shield_min_gap_m", "shield: least front and rear bumper gap on the target lane, m (10)", [](TrainConfig& c) -> double& { return c.agent.lane_change_shield.min_gap_m; }));
+    f.push_back(number("agent", "shield_min_ttc_s", "shield: least TTC to the target lane's front and rear vehicles, s (2.7)", [](TrainConfig& c) -> double& { return c.agent.lane_change_shield.min_ttc_s; }));
     f.push_back(integer("agent", "jc_window_episodes", "Jc = mean cost of this many last finished episodes (10)", [](TrainConfig& c) -> int& { return c.agent.jc_window_episodes; }));
     f.push_back(number("pid", "kp", "proportional gain (2e-6)", [](TrainConfig& c) -> double& { return c.agent.pid.kp; }));
     f.push_back(number("pid", "ki", "integral gain (2e-7)", [](TrainConfig& c) -> double& { return c.agent.pid.ki; }));
@@ -176,7 +179,7 @@ const std::vector<Field>& fields() {
                    return s + "]";
                  }});
     f.push_back(integer("eval", "seed_base", "evaluation episode j uses env seed seed_base + j (1000000000000)", [](TrainConfig& c) -> std::uint64_t& { return c.eval.seed_base; }));
-    f.push_back(boolean("eval", "lane_change_shield", "policies change lanes only when the target lane's gaps are >= 10 m and its TTCs >= 2.7 s; a study, not the paper (false)", [](TrainConfig& c) -> bool& { return c.eval.lane_change_shield; }));
+    f.push_back(boolean("eval", "lane_change_shield", "also shield policies trained without it: lane changes only when the target lane's gaps are >= 10 m and its TTCs >= 2.7 s; a study, not the paper (false)", [](TrainConfig& c) -> bool& { return c.eval.lane_change_shield; }));
     f.push_back(integer("eval", "trace_episodes", "per-step traces written for the first this many episodes (20)", [](TrainConfig& c) -> std::int64_t& { return c.eval.trace_episodes; }));
     return f;
   }();

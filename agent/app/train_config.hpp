@@ -37,7 +37,7 @@ struct EvalSettings {
   std::vector<double> densities{10.0, 15.0, 18.0};  // densities to evaluate, veh/km
   std::uint64_t seed_base = 1000000000000ULL;     // evaluation episode j uses seed seed_base + j
   std::int64_t trace_episodes = 20;               // per-step traces kept for the first this many episodes
-  bool lane_change_shield = false;                // policies may change lanes only into safe gaps (a study,
+  bool lane_change_shield = false;                // also shield policies trained without the shield (a study,
                                                   // not the paper: lane_change_shield.hpp)
 };
 

@@ -7,6 +7,8 @@
 // everything runs on one thread, and the same seed gives the same run.
 #include "trainer.hpp"
 
+#include "blas_kernel.hpp"
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -25,6 +27,7 @@
 #include "env_client.hpp"
 #include "json_codec.hpp"
 #include "pasac_agent.hpp"
+#include "lane_change_shield.hpp"
 #include "stop_signal.hpp"
 
 namespace lc::app {
@@ -155,6 +158,7 @@ class Trainer {
     log_->info("run folder {} ({}, {} steps, seed {}, reward {} r_collision)", run_dir_.string(),
                agent::algorithm_name(config_.agent.algorithm), config_.train.total_steps, config_.train.seed,
                training_reward_includes_collision(config_) ? "with" : "without");
+    log_->info("{}", agent::blas_core_description());
   }
 
   void connect_bridges() {
@@ -225,8 +229,11 @@ class Trainer {
 
   bool learning() const { return static_cast<std::int64_t>(env_steps_) >= config_.agent.learning_starts; }
 
+  // lane_change_allowed with the lane-change shield applied (when configured): the mask of acting and targets.
+  bool allowed_at(const StepResult& obs) const { return shielded_lane_change_allowed(obs, config_.agent.lane_change_shield); }
+
   agent::HybridAction choose_action(const StepResult& obs) {
-    const bool allowed = obs.lane_change_allowed;
+    const bool allowed = allowed_at(obs);
     if (!learning()) {
       if (!config_.train.overlap) return agent_->random_action(allowed);
       agent::HybridAction a;
@@ -244,12 +251,12 @@ class Trainer {
     t.state = w.obs.state;
     t.next_state = next.state;
     t.accel_mps2 = std::clamp(action.accel_mps2, kAccelMinMps2, kAccelMaxMps2);
-    t.lane_change = w.obs.lane_change_allowed ? action.lane_change : 0;
+    t.lane_change = allowed_at(w.obs) ? action.lane_change : 0;
     t.reward = training_reward_includes_collision(config_) ? next.reward : next.reward - next.terms.r_collision;
     t.cost = next.cost;
     t.terminated = next.terminated;
-    t.allowed = w.obs.lane_change_allowed;
-    t.next_allowed = next.lane_change_allowed;
+    t.allowed = allowed_at(w.obs);
+    t.next_allowed = allowed_at(next);
 
     EpisodeStats& e = w.episode;
     ++e.length;

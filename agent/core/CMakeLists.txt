@@ -11,7 +11,8 @@ add_library(agent_core STATIC
   binary_io.cpp
   policy.cpp
   pasac_agent.cpp
-  checkpoint.cpp)
+  checkpoint.cpp
+  blas_kernel.cpp)
 target_include_directories(agent_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(agent_core PUBLIC EIGEN_USE_BLAS EIGEN_DONT_PARALLELIZE)
 target_link_libraries(agent_core PUBLIC Eigen3::Eigen ${OPENBLAS_LIBRARY} spdlog::spdlog PRIVATE project_warnings)

@@ -46,6 +46,12 @@ void write_container_atomic(const std::string& path, const char (&magic)[9], std
 }
 
 std::string read_container(const std::string& path, const char (&magic)[9], std::uint32_t version) {
+  std::uint32_t found = 0;
+  return read_container(path, magic, version, version, found);
+}
+
+std::string read_container(const std::string& path, const char (&magic)[9], std::uint32_t oldest, std::uint32_t newest,
+                           std::uint32_t& found_version) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CheckpointError(path + ": cannot open file");
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -59,9 +65,11 @@ std::string read_container(const std::string& path, const char (&magic)[9], std:
   std::memcpy(&file_version, bytes.data() + 8, 4);
   std::memcpy(&length, bytes.data() + 12, 8);
   std::memcpy(&checksum, bytes.data() + 20, 8);
-  if (file_version != version)
+  if (file_version < oldest || file_version > newest)
     throw CheckpointError(path + ": unsupported version " + std::to_string(file_version) + " (this build reads version " +
-                          std::to_string(version) + ")");
+                          (oldest == newest ? std::to_string(newest)
+                                            : std::to_string(oldest) + " to " + std::to_string(newest)) + ")");
+  found_version = file_version;
   const std::size_t have = bytes.size() - kHeaderBytes;
   if (have < length)
     throw CheckpointError(path + ": truncated (payload " + std::to_string(have) + " of " + std::to_string(length) + " bytes)");

@@ -39,9 +39,12 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   w.put(static_cast<std::uint32_t>(c.pid.form));
   w.put(static_cast<std::int32_t>(c.jc_window_episodes));
   w.put(c.seed);
+  w.put(static_cast<std::uint8_t>(c.lane_change_shield.enabled));  // version 2
+  w.put(c.lane_change_shield.min_gap_m);
+  w.put(c.lane_change_shield.min_ttc_s);
 }
 
-PasacConfig get_config(BinaryReader& r) {
+PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
   PasacConfig c;
   const auto algorithm = r.get<std::uint32_t>("algorithm");
   if (algorithm > 1) throw CheckpointError("unknown algorithm code " + std::to_string(algorithm));
@@ -64,6 +67,11 @@ PasacConfig get_config(BinaryReader& r) {
   c.pid.form = static_cast<PidForm>(form);
   c.jc_window_episodes = r.get<std::int32_t>("jc_window_episodes");
   c.seed = r.get<std::uint64_t>("seed");
+  if (version >= 2) {
+    c.lane_change_shield.enabled = r.get<std::uint8_t>("lane_change_shield") != 0;
+    c.lane_change_shield.min_gap_m = r.get<double>("shield_min_gap_m");
+    c.lane_change_shield.min_ttc_s = r.get<double>("shield_min_ttc_s");
+  }
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {
@@ -117,9 +125,9 @@ struct Header {
   std::vector<double> low, high;
 };
 
-Header get_header(BinaryReader& r) {
+Header get_header(BinaryReader& r, std::uint32_t version) {
   Header h;
-  h.config = get_config(r);
+  h.config = get_config(r, version);
   const auto n = r.get<std::uint32_t>("normalizer size");
   if (n != static_cast<std::uint32_t>(h.config.state_dim))
     throw CheckpointError("normalizer size " + std::to_string(n) + " does not match state_dim " + std::to_string(h.config.state_dim));
@@ -131,9 +139,9 @@ Header get_header(BinaryReader& r) {
 }
 
 // The header of the checkpoint at path; errors name the file.
-Header header_of(BinaryReader& r, const std::string& path) {
+Header header_of(BinaryReader& r, const std::string& path, std::uint32_t version) {
   try {
-    return get_header(r);
+    return get_header(r, version);
   } catch (const CheckpointError& e) {
     throw CheckpointError(path + ": " + e.what());
   }
@@ -231,18 +239,20 @@ void PasacAgent::save_checkpoint(const std::string& path, bool include_buffer) c
 }
 
 std::unique_ptr<PasacAgent> PasacAgent::load_checkpoint(const std::string& path) {
-  const std::string payload = read_container(path, kCheckpointMagic, kCheckpointVersion);
+  std::uint32_t version = 0;
+  const std::string payload = read_container(path, kCheckpointMagic, 1, kCheckpointVersion, version);
   BinaryReader r(payload);
-  const Header header = header_of(r, path);
+  const Header header = header_of(r, path, version);
   auto agent = std::make_unique<PasacAgent>(header.config, header.low, header.high);
   agent->read_state_of(r, path);
   return agent;
 }
 
 void PasacAgent::restore_checkpoint(const std::string& path) {
-  const std::string payload = read_container(path, kCheckpointMagic, kCheckpointVersion);
+  std::uint32_t version = 0;
+  const std::string payload = read_container(path, kCheckpointMagic, 1, kCheckpointVersion, version);
   BinaryReader r(payload);
-  const Header header = header_of(r, path);
+  const Header header = header_of(r, path, version);
   const PasacConfig& c = header.config;
   if (c.algorithm != config_.algorithm)
     throw CheckpointError(path + ": algorithm " + algorithm_name(c.algorithm) + " does not match this agent's " +

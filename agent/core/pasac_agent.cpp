@@ -96,7 +96,9 @@ double PasacAgent::jc() const {
 
 void PasacAgent::export_policy(const std::string& path) const { make_policy().save(path); }
 
-Policy PasacAgent::make_policy() const { return Policy(learner_.actor, normalizer_, learner_.heads()); }
+Policy PasacAgent::make_policy() const {
+  return Policy(learner_.actor, normalizer_, learner_.heads(), config_.lane_change_shield);
+}
 
 void PasacAgent::copy_policy_to(Policy& policy) const { policy.set_actor_params(learner_.actor.params()); }
 

@@ -35,7 +35,7 @@ struct UpdateMetrics {
 class PasacAgent {
  public:
   // Version of the checkpoint file format.
-  static constexpr std::uint32_t kCheckpointVersion = 1;
+  static constexpr std::uint32_t kCheckpointVersion = 2;  // 2 adds the lane-change shield; 1 still loads
 
   // A fresh agent; state_low/high (state_dim each) are the env spec's bounds used for scaling.
   // Throws std::invalid_argument on a bad config or bounds.

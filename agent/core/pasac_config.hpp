@@ -38,6 +38,15 @@ struct PidConfig {
   PidForm form = PidForm::kPositional;  // pid_form
 };
 
+// The lane-change shield (not in the paper): a change is offered to the policy only when the target lane's
+// gaps and TTCs are above these limits. Applied to the lane-change mask when acting and in every target,
+// like lane_change_allowed, and kept with an exported policy so evaluation applies it too.
+struct ShieldSettings {
+  bool enabled = false;     // lane_change_shield: mask unsafe lane changes
+  double min_gap_m = 10.0;  // shield_min_gap_m: least front and rear bumper gap on the target lane, m
+  double min_ttc_s = 2.7;   // shield_min_ttc_s: least TTC to the target lane's front and rear vehicles, s
+};
+
 struct PasacConfig {
   Algorithm algorithm = Algorithm::kPasacPidLag;  // PASAC or PASAC-PIDLag
   int state_dim = 10;                   // observation width (lc::kStateDim)
@@ -62,6 +71,7 @@ struct PasacConfig {
   bool normalize_observations = true;   // scale states from [state_low, state_high] to [-1, 1]
   bool critic_action_scaled = true;     // critics see (a_c - b) / k in [-1, 1] instead of raw m/s^2
   PidConfig pid;                        // PID Lagrangian (PASAC-PIDLag only)
+  ShieldSettings lane_change_shield;    // lane-change shield (off: the paper)
   int jc_window_episodes = 10;          // Jc = mean cost of this many last finished episodes
   std::uint64_t seed = 1;               // seeds init, action noise and replay sampling
 

@@ -26,8 +26,8 @@ HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>
   return act_from_output<float>(ws.output().col(0), lane_change_allowed, deterministic, heads, rng);
 }
 
-Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads)
-    : actor_(std::move(actor)), normalizer_(std::move(normalizer)), heads_(heads) {
+Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, ShieldSettings shield)
+    : actor_(std::move(actor)), normalizer_(std::move(normalizer)), heads_(heads), shield_(shield) {
   if (normalizer_.size() != static_cast<std::size_t>(actor_.in_size()))
     throw std::invalid_argument("Policy: normalizer size does not match the actor input");
   if (actor_.out_size() != 4) throw std::invalid_argument("Policy: actor must have 4 outputs");
@@ -62,11 +62,15 @@ void Policy::save(const std::string& path) const {
   w.put_array(normalizer_.low().data(), normalizer_.size());
   w.put_array(normalizer_.high().data(), normalizer_.size());
   w.put(static_cast<std::uint8_t>(normalizer_.enabled()));
+  w.put(static_cast<std::uint8_t>(shield_.enabled));
+  w.put(shield_.min_gap_m);
+  w.put(shield_.min_ttc_s);
   write_container_atomic(path, kPolicyMagic, kFileVersion, w.bytes());
 }
 
 Policy Policy::load(const std::string& path) {
-  const std::string payload = read_container(path, kPolicyMagic, kFileVersion);
+  std::uint32_t version = 0;
+  const std::string payload = read_container(path, kPolicyMagic, 1, kFileVersion, version);
   BinaryReader r(payload);
   const auto layers = r.get<std::uint32_t>("actor layer count");
   if (layers < 2 || layers > 64) throw CheckpointError(path + ": implausible actor layer count " + std::to_string(layers));
@@ -97,9 +101,17 @@ Policy Policy::load(const std::string& path) {
   r.get_array(low.data(), dim, "state_low");
   r.get_array(high.data(), dim, "state_high");
   const bool enabled = r.get<std::uint8_t>("normalizer enabled") != 0;
+  ShieldSettings shield;
+  if (version >= 2) {
+    shield.enabled = r.get<std::uint8_t>("shield enabled") != 0;
+    shield.min_gap_m = r.get<double>("shield min gap");
+    shield.min_ttc_s = r.get<double>("shield min ttc");
+    if (!std::isfinite(shield.min_gap_m) || !std::isfinite(shield.min_ttc_s) || shield.min_gap_m < 0 || shield.min_ttc_s < 0)
+      throw CheckpointError(path + ": bad lane-change shield limits");
+  }
   if (r.remaining() != 0) throw CheckpointError(path + ": " + std::to_string(r.remaining()) + " unread payload bytes");
   try {
-    return Policy(std::move(actor), ObsNormalizer(low, high, enabled), heads);
+    return Policy(std::move(actor), ObsNormalizer(low, high, enabled), heads, shield);
   } catch (const std::invalid_argument& e) {
     throw CheckpointError(path + ": " + e.what());
   }

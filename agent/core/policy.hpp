@@ -9,6 +9,7 @@
 #include "hybrid_policy.hpp"
 #include "nn/mlp.hpp"
 #include "obs_normalizer.hpp"
+#include "pasac_config.hpp"
 #include "rng.hpp"
 
 namespace lc::agent {
@@ -20,12 +21,12 @@ HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>
 
 class Policy {
  public:
-  // Version of the exported policy file format.
-  static constexpr std::uint32_t kFileVersion = 1;
+  // Version of the exported policy file format (2 adds the lane-change shield; 1 still loads, shield off).
+  static constexpr std::uint32_t kFileVersion = 2;
 
   Policy() = default;
   // A policy from an actor, its observation scaling and head constants.
-  Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads);
+  Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, ShieldSettings shield = {});
 
   // Reads an exported policy file; throws CheckpointError saying why a file is refused.
   static Policy load(const std::string& path);
@@ -40,6 +41,8 @@ class Policy {
   const nn::Mlp<float>& actor() const { return actor_; }
   // Replaces the actor parameters (same shape; no allocation). Throws on a shape mismatch.
   void set_actor_params(const nn::Vector<float>& params);
+  // Lane-change shield the policy was trained with (the caller applies it to lane_change_allowed).
+  const ShieldSettings& shield() const { return shield_; }
   // Observation scaling.
   const ObsNormalizer& normalizer() const { return normalizer_; }
   // Head constants.
@@ -49,6 +52,7 @@ class Policy {
   nn::Mlp<float> actor_;               // s -> {mean, log-std, 2 logits}
   ObsNormalizer normalizer_;           // raw -> scaled state
   HeadConstants heads_;                // clamp and squash constants
+  ShieldSettings shield_;              // lane-change shield of training
   nn::MlpWorkspace<float> ws_;         // one-column activations
   nn::Matrix<float> input_;            // scaled state, (state_dim x 1)
 };

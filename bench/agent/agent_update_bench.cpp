@@ -11,6 +11,7 @@
 #include <fstream>
 #include <string>
 
+#include "blas_kernel.hpp"
 #include "pasac_agent.hpp"
 
 namespace {
@@ -58,6 +59,7 @@ void fill(PasacAgent& agent, std::int64_t n, lc::agent::Rng& rng) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  lc::agent::reexec_with_preferred_blas_core(argv);  // the kernels the agent program uses
   int updates = 300, batch = 256, hidden = 256, capacity = 1000000;
   bool fill_buffer = false;
   for (int i = 1; i < argc; ++i) {
@@ -104,7 +106,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < updates; ++i) sink += agent.update().critic.qf1_loss;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu = cpu_seconds() - cpu0;
-  std::printf("agent_updates_per_s=%.1f cpu_updates_per_s=%.1f updates=%d batch=%d hidden=%d loss_sum=%.3g\n",
-              updates / seconds, updates / cpu, updates, batch, hidden, sink);
+  std::printf("agent_updates_per_s=%.1f cpu_updates_per_s=%.1f updates=%d batch=%d hidden=%d loss_sum=%.3g blas_core=%s\n",
+              updates / seconds, updates / cpu, updates, batch, hidden, sink, lc::agent::blas_core_name().c_str());
   return 0;
 }

@@ -25,6 +25,15 @@ cmake --build "$build" --target agent_update_bench >/dev/null
 bench="$build/bench/agent/agent_update_bench"
 export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
 
+# Both programs run on the same OpenBLAS kernels: the agent's choice (agent/core/blas_kernel.hpp: AVX-512
+# kernels where OpenBLAS would run AVX2 ones, unless LC_BLAS_CORE=keep), and PyTorch (Debian's, on the same
+# libopenblas) gets that OPENBLAS_CORETYPE too. One more pair at the end runs both on the kernels the
+# environment selects (LC_BLAS_CORE=keep), for information.
+core="$("$bench" --updates 5 | sed -n 's/.*blas_core=\([A-Za-z0-9]*\).*/\1/p')"
+echo "OpenBLAS kernels: ${core:-unknown} (environment: OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE:-unset}, LC_BLAS_CORE=${LC_BLAS_CORE:-auto})"
+torch_env=(env)
+[[ -n "$core" ]] && torch_env=(env "OPENBLAS_CORETYPE=$core")
+
 # Alternate the two programs; keep each one's best round (the machine is shared, noise only slows things down).
 best_agent=0
 best_torch=0
@@ -34,7 +43,7 @@ for ((r = 1; r <= rounds; ++r)); do
   line="$("$bench" --updates "$updates")"
   echo "round $r agent: $line"
   a="$(sed -n 's/.*agent_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$line")"
-  line="$(/usr/bin/python3 "$reference" --threads 1 --updates "$updates")"
+  line="$("${torch_env[@]}" /usr/bin/python3 "$reference" --threads 1 --updates "$updates")"
   echo "round $r torch: $line"
   t="$(sed -n 's/.*torch_pasac_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$line")"
   all_agent+=("$a")
@@ -42,6 +51,13 @@ for ((r = 1; r <= rounds; ++r)); do
   best_agent="$(awk -v x="$a" -v y="$best_agent" 'BEGIN { print (x > y) ? x : y }')"
   best_torch="$(awk -v x="$t" -v y="$best_torch" 'BEGIN { print (x > y) ? x : y }')"
 done
+keep_agent="$(LC_BLAS_CORE=keep "$bench" --updates "$updates")"
+keep_torch="$(/usr/bin/python3 "$reference" --threads 1 --updates "$updates")"
+ka="$(sed -n 's/.*agent_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$keep_agent")"
+kt="$(sed -n 's/.*torch_pasac_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$keep_torch")"
+echo "both on the environment's kernels (information): agent: $keep_agent"
+echo "both on the environment's kernels (information): torch: $keep_torch"
+echo "both on the environment's kernels (information): ratio=$(awk -v a="$ka" -v t="$kt" 'BEGIN { printf "%.2f", a / t }')"
 mem_line="$("$bench" --fill-buffer)"
 echo "full buffer: $mem_line"
 rss="$(sed -n 's/.*rss_mb_full_buffer=\([0-9.]*\).*/\1/p' <<<"$mem_line")"

@@ -132,7 +132,7 @@ TEST_F(CorruptFile, TruncatedFileIsRefused) {
 TEST_F(CorruptFile, OtherVersionIsRefused) {
   bytes[8] = static_cast<char>(bytes[8] + 1);
   write_bytes(path, bytes);
-  EXPECT_NE(load_error().find("version 2"), std::string::npos) << load_error();
+  EXPECT_NE(load_error().find("unsupported version 3"), std::string::npos) << load_error();
 }
 
 TEST_F(CorruptFile, WrongMagicIsRefused) {
@@ -228,6 +228,38 @@ TEST(Policy, ExportedPolicyActsLikeTheAgent) {
   std::array<double, 3> short_state{};
   EXPECT_THROW(policy.act(short_state, true, true, rng), std::invalid_argument);
   std::filesystem::remove(path);
+}
+
+// A version-2 container rewritten as version 1 without its last `drop` payload bytes (the fields version 2 added).
+void rewrite_as_version_1(const std::string& path, const char (&magic)[9], std::size_t drop) {
+  const std::string bytes = read_bytes(path);
+  constexpr std::size_t header = 8 + 4 + 8 + 8;
+  ASSERT_GT(bytes.size(), header + drop);
+  write_container_atomic(path, magic, 1, bytes.substr(header, bytes.size() - header - drop));
+}
+
+TEST(Policy, KeepsTheLaneChangeShieldAndReadsVersion1Files) {
+  PasacConfig config = tiny_agent_config(Algorithm::kPasac);
+  config.lane_change_shield = {true, 12.5, 3.0};
+  PasacAgent agent(config, test::state_low(), test::state_high());
+  const std::string path = temp_path("shielded.lcp");
+  agent.export_policy(path);
+  const Policy shielded = Policy::load(path);
+  EXPECT_TRUE(shielded.shield().enabled);
+  EXPECT_EQ(shielded.shield().min_gap_m, 12.5);
+  EXPECT_EQ(shielded.shield().min_ttc_s, 3.0);
+  // A policy file of version 1 (before the shield) loads with the shield off and the same actor.
+  rewrite_as_version_1(path, "LCPOLICY", 1 + 8 + 8);
+  const Policy old = Policy::load(path);
+  EXPECT_FALSE(old.shield().enabled);
+  EXPECT_TRUE(old.actor().params() == shielded.actor().params());
+  // A checkpoint keeps the shield too.
+  const std::string ck = temp_path("shielded.ckpt");
+  agent.save_checkpoint(ck, false);
+  EXPECT_TRUE(PasacAgent::load_checkpoint(ck)->config().lane_change_shield.enabled);
+  EXPECT_EQ(PasacAgent::load_checkpoint(ck)->config().lane_change_shield.min_gap_m, 12.5);
+  std::filesystem::remove(path);
+  std::filesystem::remove(ck);
 }
 
 TEST(PasacAgent, RejectsBadConfigAndInput) {

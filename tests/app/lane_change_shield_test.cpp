@@ -27,5 +27,32 @@ TEST(LaneChangeShield, AllowsWideSlowGapsAndRefusesCutIns) {
   EXPECT_FALSE(lane_change_is_safe(state(100, 14, 20, 5, 14)));    // closing on the new leader: TTC 2.2 s
 }
 
+TEST(LaneChangeShield, LimitsAreTheConfiguredOnes) {
+  agent::ShieldSettings wide;
+  wide.enabled = true;
+  wide.min_gap_m = 40.0;
+  wide.min_ttc_s = 6.0;
+  EXPECT_TRUE(lane_change_is_safe(state(30, 16, 30, 12, 14)));         // fine for the defaults
+  EXPECT_FALSE(lane_change_is_safe(state(30, 16, 30, 12, 14), wide));  // gaps under 40 m
+  EXPECT_FALSE(lane_change_is_safe(state(50, 24, 50, 14, 14), wide));  // gaps fine, rear TTC 5 s under 6 s
+  EXPECT_TRUE(lane_change_is_safe(state(60, 19, 60, 14, 14), wide));   // rear TTC 12 s, no front closing
+}
+
+TEST(LaneChangeShield, MasksOnlyDecisionStepsAndOnlyWhenEnabled) {
+  StepResult obs;
+  obs.state = state(5, 14, 100, 14, 14);  // unsafe: rear gap 5 m
+  agent::ShieldSettings on;
+  on.enabled = true;
+  const agent::ShieldSettings off;
+  obs.lane_change_allowed = true;
+  EXPECT_FALSE(shielded_lane_change_allowed(obs, on));
+  EXPECT_TRUE(shielded_lane_change_allowed(obs, off));
+  obs.state = state(200, 14, 200, 14, 14);  // safe
+  EXPECT_TRUE(shielded_lane_change_allowed(obs, on));
+  obs.lane_change_allowed = false;  // not a decision step: never allowed
+  EXPECT_FALSE(shielded_lane_change_allowed(obs, on));
+  EXPECT_FALSE(shielded_lane_change_allowed(obs, off));
+}
+
 }  // namespace
 }  // namespace lc::app

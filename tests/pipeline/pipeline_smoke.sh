@@ -11,14 +11,15 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 small=(--set agent.learning_starts=300 --set agent.batch_size=32 --set agent.buffer_capacity=5000
        --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]"
-       --set train.log_every_steps=200 --set train.checkpoint_every_steps=500)
+       --set train.log_every_steps=200 --set train.checkpoint_every_steps=500 --set env.time_limit_s=30)
 
-"$root/launch_scripts/train.sh" --runs-dir "$tmp/runs" --run-name smoke --total-steps 1000 "${small[@]}"
+"$root/launch_scripts/train.sh" --runs-dir "$tmp/runs" --run-name smoke --total-steps 1000 --shield "${small[@]}"
 run="$tmp/runs/smoke"
 for f in config.toml progress.csv episodes.csv train.log checkpoints/latest.ckpt checkpoints/step_000000500.ckpt policy.lcp; do
   [ -s "$run/$f" ] || fail "training left no $run/$f"
 done
 grep -q '^total_steps = 1000$' "$run/config.toml" || fail "config.toml does not hold the override total_steps = 1000"
+grep -q '^lane_change_shield = true$' "$run/config.toml" || fail "config.toml does not hold --shield"
 head -1 "$run/progress.csv" | grep -q 'charts/episodic_return.*losses/qf1_loss.*lagrangian/lambda' || fail "progress.csv header"
 [ "$(tail -n +2 "$run/progress.csv" | wc -l)" -eq 5 ] || fail "progress.csv should have 5 rows (every 200 of 1000 steps)"
 [ "$(tail -n +2 "$run/episodes.csv" | wc -l)" -ge 1 ] || fail "episodes.csv has no finished episode"
@@ -31,7 +32,7 @@ awk -v l="$last_lambda" 'BEGIN { exit !(l > 0.001) }' || fail "lambda did not ri
 grep -q 'resumed .* at env step 1000' "$run/train.log" || fail "train.log does not record the resume at step 1000"
 
 "$root/launch_scripts/eval.sh" --bridges 1 --policy "smoke=$run/policy.lcp" --episodes 2 --densities 15 --out "$tmp/eval" \
-  --set eval.trace_episodes=2
+  --set eval.trace_episodes=2 2>&1 | tee "$tmp/eval1.log"
 head -1 "$tmp/eval/eval.csv" | grep -qx 'density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes' \
   || fail "eval.csv header"
 grep -q '^15,smoke,2,' "$tmp/eval/eval.csv" || fail "eval.csv has no row for the policy"
@@ -39,6 +40,22 @@ grep -q '^15,sumo,2,' "$tmp/eval/eval.csv" || fail "eval.csv has no row for SUMO
 grep -q '| 15 | sumo | ours | 2 |' "$tmp/eval/eval.md" || fail "eval.md table"
 [ "$(tail -n +2 "$tmp/eval/eval_episodes.csv" | wc -l)" -eq 4 ] || fail "eval_episodes.csv should list 4 episodes"
 [ -s "$tmp/eval/traces/smoke_d15.csv" ] && [ -s "$tmp/eval/traces/sumo_d15.csv" ] || fail "traces missing"
+# The policy keeps its training shield: evaluation says so, and no lane change is commanded from a state whose
+# target-lane gap is under 10 m or whose target-lane TTC is under 2.7 s (the row before the command).
+grep -q 'smoke: lane-change shield on' "$tmp/eval1.log" || fail "evaluation does not report the policy's lane-change shield"
+awk -F, '
+  NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+  {
+    if ($col["lane_change_commanded"] == 1 && prev_episode == $col["episode"]) {
+      ++commands
+      v = prev[col["v_ego"]]; dr = prev[col["d_R1"]]; df = prev[col["d_F1"]]
+      rc = prev[col["v_R1"]] - v; fc = v - prev[col["v_F1"]]
+      if (dr < 10 || df < 10 || (rc > 0 && dr / rc < 2.7) || (fc > 0 && df / fc < 2.7)) bad = 1
+    }
+    split($0, prev, ","); prev_episode = $col["episode"]
+  }
+  END { printf "shielded lane-change commands in the smoke traces: %d\n", commands; exit bad }' \
+  "$tmp/eval/traces/smoke_d15.csv" || fail "the shielded policy commanded a lane change into an unsafe gap"
 [ -s "$tmp/eval/plots/smoke_d15_first.png" ] && [ -s "$tmp/eval/plots/sumo_d15_first.png" ] || fail "episode plots missing"
 # A second evaluation into the same folder replaces its own rows and keeps the others.
 "$root/launch_scripts/eval.sh" --bridges 1 --no-sumo-driver --policy "smoke=$run/policy.lcp" --episodes 1 --densities 15 \

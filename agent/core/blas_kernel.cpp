@@ -1,0 +1,59 @@
+#include "blas_kernel.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+extern "C" char* openblas_get_corename(void);  // from OpenBLAS
+
+namespace lc::agent {
+
+namespace {
+
+std::string env_or(const char* name, const char* fallback) {
+  const char* value = std::getenv(name);
+  return value != nullptr ? std::string(value) : std::string(fallback);
+}
+
+// True when the CPU runs AVX-512 F, CD, BW, DQ and VL (what OpenBLAS's SkylakeX kernels use).
+bool cpu_has_avx512() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") &&
+         __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx512vl");
+}
+
+}  // namespace
+
+std::string blas_core_name() {
+  const char* name = openblas_get_corename();
+  return name != nullptr ? std::string(name) : std::string();
+}
+
+std::string preferred_blas_core() {
+  const std::string choice = env_or("LC_BLAS_CORE", "auto");
+  const std::string running = blas_core_name();
+  if (choice == "keep" || choice.empty()) return "";
+  if (choice != "auto") return choice == running ? "" : choice;
+  const bool avx2_set = running == "Haswell" || running == "Zen";
+  return avx2_set && cpu_has_avx512() ? "SkylakeX" : "";
+}
+
+std::string blas_core_description() {
+  return "OpenBLAS kernels " + blas_core_name() + " (LC_BLAS_CORE=" + env_or("LC_BLAS_CORE", "auto") +
+         ", OPENBLAS_CORETYPE=" + env_or("OPENBLAS_CORETYPE", "unset") +
+         (std::getenv("LC_BLAS_REEXEC") != nullptr ? ", set by the agent" : "") + ")";
+}
+
+void reexec_with_preferred_blas_core(char** argv) {
+  if (std::getenv("LC_BLAS_REEXEC") != nullptr) return;
+  const std::string core = preferred_blas_core();
+  if (core.empty()) return;
+  if (setenv("OPENBLAS_CORETYPE", core.c_str(), 1) != 0 || setenv("LC_BLAS_REEXEC", "1", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  std::fprintf(stderr, "warning: could not re-execute with OPENBLAS_CORETYPE=%s; running OpenBLAS's %s kernels\n",
+               core.c_str(), blas_core_name().c_str());
+}
+
+}  // namespace lc::agent

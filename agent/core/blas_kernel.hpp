@@ -1,0 +1,29 @@
+// Choice of OpenBLAS's compute kernels. Debian bookworm's OpenBLAS (0.3.21) takes AMD Zen 4/5 for Haswell, and
+// machines may pin OPENBLAS_CORETYPE=Haswell; either way it runs its AVX2 kernels where the CPU has AVX-512,
+// and its SkylakeX kernels would do single-precision GEMM about 1.7x faster (bench/agent). OpenBLAS reads
+// OPENBLAS_CORETYPE only while it loads, so the choice is made by re-executing the program once.
+//
+// LC_BLAS_CORE selects: "auto" (default) switches AVX2 kernels to SkylakeX when the CPU has AVX-512
+// F/CD/BW/DQ/VL; "keep" leaves OpenBLAS as the environment set it; any other value is passed on as
+// OPENBLAS_CORETYPE.
+#pragma once
+
+#include <string>
+
+namespace lc::agent {
+
+// Name of the kernel set OpenBLAS is running (e.g. "Haswell", "SkylakeX").
+std::string blas_core_name();
+
+// The OPENBLAS_CORETYPE this process should run with per LC_BLAS_CORE, or "" to keep the running kernels.
+std::string preferred_blas_core();
+
+// One line saying which kernels run and why (for logs).
+std::string blas_core_description();
+
+// Re-executes this program (same pid, same arguments) with OPENBLAS_CORETYPE = preferred_blas_core() when
+// that is set; at most once (LC_BLAS_REEXEC marks the second run). If exec fails the program carries on
+// with the kernels already loaded. Call first in main(), before any output.
+void reexec_with_preferred_blas_core(char** argv);
+
+}  // namespace lc::agent
