@@ -132,6 +132,7 @@ const std::vector<Field>& fields() {
     f.push_back(number("agent", "log_std_max", "upper clamp of the log-std head (2)", [](TrainConfig& c) -> double& { return c.agent.log_std_max; }));
     f.push_back(boolean("agent", "normalize_observations", "scale states from the env spec's bounds to [-1, 1] (true)", [](TrainConfig& c) -> bool& { return c.agent.normalize_observations; }));
     f.push_back(boolean("agent", "critic_action_scaled", "critics see (a_c - b) / k in [-1, 1] instead of m/s^2 (true)", [](TrainConfig& c) -> bool& { return c.agent.critic_action_scaled; }));
+    f.push_back(boolean("agent", "actor_sees_accel", "the actor sees a_ego, as in the paper; false holds that input at 0 so the policy cannot respond to its own last acceleration (the critics still see it) (true)", [](TrainConfig& c) -> bool& { return c.agent.actor_sees_accel; }));
     f.push_back(boolean("agent", "logprob_includes_scale", "log pi_c includes -log k, the density of a_c in m/s^2 (true)", [](TrainConfig& c) -> bool& { return c.agent.logprob_includes_scale; }));
     f.push_back(boolean("agent", "lane_change_shield", "mask lane changes into unsafe gaps when acting and in every target, and keep the mask with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.agent.lane_change_shield.enabled; }));
     f.push_back(number("agent", "shield_min_gap_m", "shield: least front and rear bumper gap on the target lane, m (10)", [](TrainConfig& c) -> double& { return c.agent.lane_change_shield.min_gap_m; }));

@@ -42,6 +42,7 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   w.put(static_cast<std::uint8_t>(c.lane_change_shield.enabled));  // version 2
   w.put(c.lane_change_shield.min_gap_m);
   w.put(c.lane_change_shield.min_ttc_s);
+  w.put(static_cast<std::uint8_t>(c.actor_sees_accel));
 }
 
 PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
@@ -71,6 +72,7 @@ PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
     c.lane_change_shield.enabled = r.get<std::uint8_t>("lane_change_shield") != 0;
     c.lane_change_shield.min_gap_m = r.get<double>("shield_min_gap_m");
     c.lane_change_shield.min_ttc_s = r.get<double>("shield_min_ttc_s");
+    c.actor_sees_accel = r.get<std::uint8_t>("actor_sees_accel") != 0;
   }
   try {
     c.validate();

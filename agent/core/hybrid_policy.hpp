@@ -11,14 +11,28 @@
 
 namespace lc::agent {
 
-// Constants of the heads (from PasacConfig).
+// Row of a_ego in the paper's state order (common/env_types.hpp, kAEgo): the input the actor may be kept from.
+inline constexpr int kAccelStateRow = 9;
+
+// Constants of the actor's input and heads (from PasacConfig).
 struct HeadConstants {
   double log_std_min = -20.0;            // hard clamp of the log-std head
   double log_std_max = 2.0;              // hard clamp of the log-std head
   double accel_scale = 7.4;              // k, m/s^2
   double accel_bias = -2.4;              // b, m/s^2
   bool logprob_includes_scale = true;    // log pi_c includes -log k
+  bool actor_sees_accel = true;          // false: the actor's a_ego input is held at 0
 };
+
+// The actor's input from a scaled state matrix (state_dim x n): x itself, or x with the a_ego row zeroed
+// (written to scratch) when the actor must not see it.
+template <class T>
+const nn::Matrix<T>& actor_input(const nn::Matrix<T>& x, const HeadConstants& heads, nn::Matrix<T>& scratch) {
+  if (heads.actor_sees_accel || x.rows() <= kAccelStateRow) return x;
+  scratch = x;  // same shape on every step: no allocation after the first
+  scratch.row(kAccelStateRow).setZero();
+  return scratch;
+}
 
 // Action sent to the environment.
 struct HybridAction {

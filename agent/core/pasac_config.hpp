@@ -70,6 +70,7 @@ struct PasacConfig {
   bool logprob_includes_scale = true;   // log pi_c includes -log k (true density of a_c, as CleanRL)
   bool normalize_observations = true;   // scale states from [state_low, state_high] to [-1, 1]
   bool critic_action_scaled = true;     // critics see (a_c - b) / k in [-1, 1] instead of raw m/s^2
+  bool actor_sees_accel = true;         // the actor sees a_ego (the paper's state); false holds that input at 0
   PidConfig pid;                        // PID Lagrangian (PASAC-PIDLag only)
   ShieldSettings lane_change_shield;    // lane-change shield (off: the paper)
   int jc_window_episodes = 10;          // Jc = mean cost of this many last finished episodes

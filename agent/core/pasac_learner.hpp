@@ -76,6 +76,7 @@ class PasacLearner {
     heads_.accel_scale = config.accel_scale;
     heads_.accel_bias = config.accel_bias;
     heads_.logprob_includes_scale = config.logprob_includes_scale;
+    heads_.actor_sees_accel = config.actor_sees_accel;
     actor.init_pytorch_default(init_rng);
     q1.init_pytorch_default(init_rng);
     q2.init_pytorch_default(init_rng);
@@ -103,6 +104,7 @@ class PasacLearner {
     ws_q2_.resize(q1.sizes(), batch, false);
     ws_qc_.resize(q1.sizes(), batch, false);
     critic_in_.resize(config_.state_dim + 1, batch);
+    actor_in_.resize(config_.state_dim, batch);
     critic_in_next_.resize(config_.state_dim + 1, batch);
     pol_.resize(batch);
     pol_next_.resize(batch);
@@ -122,7 +124,7 @@ class PasacLearner {
     const T alpha = static_cast<T>(config_.alpha), gamma = static_cast<T>(config_.gamma);
     const bool cost = config_.uses_cost();
     // Targets: a' ~ pi(.|s'), exact expectation over the discrete action, mask at s'.
-    actor.forward(batch.next_state, ws_actor_);
+    actor.forward(actor_input(batch.next_state, heads_, actor_in_), ws_actor_);
     evaluate_policy(ws_actor_.output(), next_noise, batch.next_allowed, heads_, pol_next_);
     critic_in_next_.topRows(sd) = batch.next_state;
     write_action_feature(pol_next_, critic_in_next_);
@@ -169,7 +171,8 @@ class PasacLearner {
     const T alpha = static_cast<T>(config_.alpha);
     const T lam = cost ? static_cast<T>(lambda) : T(0);
     const T w = T(1) / (static_cast<T>(n) * (T(1) + lam));  // d mean((.)/(1+lambda)) / d(per-sample term)
-    actor.forward(batch.state, ws_actor_);
+    const Matrix& actor_x = actor_input(batch.state, heads_, actor_in_);
+    actor.forward(actor_x, ws_actor_);
     evaluate_policy(ws_actor_.output(), noise, batch.allowed, heads_, pol_);
     critic_in_.topRows(sd) = batch.state;
     write_action_feature(pol_, critic_in_);
@@ -243,7 +246,7 @@ class PasacLearner {
       ga(0, i) = du;
       ga(1, i) = pol_.inside(i) * (-w * alpha + du * pol_.std(i) * pol_.eps(i));
     }
-    actor.backward_params(batch.state, ws_actor_, actor_grad);
+    actor.backward_params(actor_x, ws_actor_, actor_grad);
     const double inv_n = 1.0 / n;
     stats.loss_r = sum_r * inv_n;
     stats.loss_c = sum_c * inv_n;
@@ -331,6 +334,7 @@ class PasacLearner {
   Matrix critic_in_;       // [s; action feature], (state_dim+1 x batch)
   Matrix critic_in_next_;  // [s'; action feature of a'], (state_dim+1 x batch)
   PolicySample<T> pol_, pol_next_;  // policy at s and at s'
+  Matrix actor_in_;        // the actor's input when it must not see a_ego, (state_dim x batch)
   Row target_;             // y, (1 x batch)
   Row target_cost_;        // y_c, (1 x batch)
   Row grad_feat_;          // dLoss/d(critic action input), (1 x batch)

@@ -22,6 +22,7 @@ HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>
   if (ws.batch != 1) ws.resize(actor.sizes(), 1);
   if (input.rows() != actor.in_size() || input.cols() != 1) input.resize(actor.in_size(), 1);
   normalizer.apply(raw_state.data(), input.data());
+  if (!heads.actor_sees_accel && input.rows() > kAccelStateRow) input(kAccelStateRow, 0) = 0.0F;
   actor.forward(input, ws);
   return act_from_output<float>(ws.output().col(0), lane_change_allowed, deterministic, heads, rng);
 }
@@ -65,6 +66,7 @@ void Policy::save(const std::string& path) const {
   w.put(static_cast<std::uint8_t>(shield_.enabled));
   w.put(shield_.min_gap_m);
   w.put(shield_.min_ttc_s);
+  w.put(static_cast<std::uint8_t>(heads_.actor_sees_accel));
   write_container_atomic(path, kPolicyMagic, kFileVersion, w.bytes());
 }
 
@@ -106,6 +108,7 @@ Policy Policy::load(const std::string& path) {
     shield.enabled = r.get<std::uint8_t>("shield enabled") != 0;
     shield.min_gap_m = r.get<double>("shield min gap");
     shield.min_ttc_s = r.get<double>("shield min ttc");
+    heads.actor_sees_accel = r.get<std::uint8_t>("actor_sees_accel") != 0;
     if (!std::isfinite(shield.min_gap_m) || !std::isfinite(shield.min_ttc_s) || shield.min_gap_m < 0 || shield.min_ttc_s < 0)
       throw CheckpointError(path + ": bad lane-change shield limits");
   }

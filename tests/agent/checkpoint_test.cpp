@@ -249,7 +249,7 @@ TEST(Policy, KeepsTheLaneChangeShieldAndReadsVersion1Files) {
   EXPECT_EQ(shielded.shield().min_gap_m, 12.5);
   EXPECT_EQ(shielded.shield().min_ttc_s, 3.0);
   // A policy file of version 1 (before the shield) loads with the shield off and the same actor.
-  rewrite_as_version_1(path, "LCPOLICY", 1 + 8 + 8);
+  rewrite_as_version_1(path, "LCPOLICY", 1 + 8 + 8 + 1);
   const Policy old = Policy::load(path);
   EXPECT_FALSE(old.shield().enabled);
   EXPECT_TRUE(old.actor().params() == shielded.actor().params());
@@ -260,6 +260,36 @@ TEST(Policy, KeepsTheLaneChangeShieldAndReadsVersion1Files) {
   EXPECT_EQ(PasacAgent::load_checkpoint(ck)->config().lane_change_shield.min_gap_m, 12.5);
   std::filesystem::remove(path);
   std::filesystem::remove(ck);
+}
+
+TEST(Policy, ActorBlindToItsAccelerationIgnoresAEgoAndKeepsTheSetting) {
+  for (const bool sees : {true, false}) {
+    PasacConfig config = tiny_agent_config(Algorithm::kPasacPidLag);
+    config.actor_sees_accel = sees;
+    PasacAgent agent(config, test::state_low(), test::state_high());
+    Rng data(3);
+    feed(agent, 40, data);
+    for (int i = 0; i < 3; ++i) agent.update();
+    const std::string path = temp_path("blind.lcp");
+    agent.export_policy(path);
+    Policy policy = Policy::load(path);
+    EXPECT_EQ(policy.heads().actor_sees_accel, sees);
+    Rng rng(1);
+    std::array<double, 10> s{5, 50, 5, 50, 5, 50, 5, 50, 5, -3.0};
+    const double braking = policy.act(s, true, true, rng).accel_mps2;
+    EXPECT_EQ(agent.act(s, true, true).accel_mps2, braking);
+    s[9] = 3.0;  // only a_ego differs
+    const double accelerating = policy.act(s, true, true, rng).accel_mps2;
+    if (sees)
+      EXPECT_NE(braking, accelerating);
+    else
+      EXPECT_EQ(braking, accelerating);
+    const std::string ck = temp_path("blind.ckpt");
+    agent.save_checkpoint(ck, false);
+    EXPECT_EQ(PasacAgent::load_checkpoint(ck)->config().actor_sees_accel, sees);
+    std::filesystem::remove(path);
+    std::filesystem::remove(ck);
+  }
 }
 
 TEST(PasacAgent, RejectsBadConfigAndInput) {
