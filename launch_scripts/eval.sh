@@ -6,8 +6,8 @@
 #   launch_scripts/eval.sh [--policy LABEL=PATH ...] [--no-sumo-driver] [--out results] [--bridges 2]
 #                          [--gui] [--sublane] [agent eval args, e.g. --episodes 20 --densities 10,15,18]
 #                          [-- sumo args...]
-# Without --policy it evaluates the committed policies in results/policies/ (pasac_pidlag_shield, pasac_shield,
-# pasac_pidlag, pasac: those present).
+# Without --policy it evaluates the committed policies in results/policies/ (pasac_pidlag_shield_rcoll_blind,
+# pasac_pidlag_shield, pasac_shield, pasac_pidlag, pasac: those present).
 set -euo pipefail
 here="$(dirname "${BASH_SOURCE[0]}")"
 source "$here/lib.sh"
@@ -37,7 +37,7 @@ while [ $# -gt 0 ]; do
 done
 [[ "$bridges" =~ ^[1-8]$ ]] || lc_die "--bridges must be 1..8, got '$bridges'"
 if [ ${#policies[@]} -eq 0 ]; then
-  for name in pasac_pidlag_shield pasac_shield pasac_pidlag pasac; do
+  for name in pasac_pidlag_shield_rcoll_blind pasac_pidlag_shield pasac_shield pasac_pidlag pasac; do
     f="$lc_root/results/policies/$name.lcp"
     if [ -f "$f" ]; then policies+=("$name=$f"); fi
   done
