@@ -70,15 +70,6 @@ class Evaluator {
     const std::string eval_csv = (fs::path(options_.out_dir) / "eval.csv").string();
     CsvRows table;  // every row of eval.csv, earlier evaluations' included
     const auto start = std::chrono::steady_clock::now();
-    for (const auto& controller : options_.controllers) {
-      if (controller.policy_path.empty()) continue;
-      const agent::ShieldSettings s = shield_of(agent::Policy::load(controller.policy_path));
-      if (s.enabled)
-        spdlog::info("{}: lane-change shield on (target-lane gaps >= {} m, TTCs >= {} s)", controller.label, s.min_gap_m,
-                     s.min_ttc_s);
-      else
-        spdlog::info("{}: lane-change shield off", controller.label);
-    }
     for (double density : config_.eval.densities) {
       for (const auto& controller : options_.controllers) {
         if (stop_requested()) break;
@@ -121,9 +112,16 @@ class Evaluator {
       c->hello("agent-eval");
       clients_.push_back(std::move(c));
     }
-    // Refuse unreadable policy files before any episode runs.
-    for (const auto& c : options_.controllers)
-      if (!c.policy_path.empty()) agent::Policy::load(c.policy_path);
+    // Refuse unreadable policy files before any episode runs, and say which shield each acts with.
+    for (const auto& c : options_.controllers) {
+      if (c.policy_path.empty()) continue;
+      const agent::ShieldSettings s = shield_of(agent::Policy::load(c.policy_path));
+      if (s.enabled)
+        spdlog::info("{}: lane-change shield on (target-lane gaps >= {} m, TTCs >= {} s)", c.label, s.min_gap_m,
+                     s.min_ttc_s);
+      else
+        spdlog::info("{}: lane-change shield off", c.label);
+    }
   }
 
   EvalRow run_cell(double density, const EvalController& controller) {

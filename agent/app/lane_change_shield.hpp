@@ -5,9 +5,12 @@
 #include <array>
 
 #include "env_types.hpp"
+#include "hybrid_policy.hpp"
 #include "pasac_config.hpp"
 
 namespace lc::app {
+
+static_assert(agent::kAccelStateRow == kAEgo, "the agent's a_ego row must be the environment's");
 
 // True when changing to the other lane now keeps both target-lane gaps and TTCs at or above the limits.
 inline bool lane_change_is_safe(const std::array<double, kStateDim>& s, const agent::ShieldSettings& limits = {}) {

@@ -251,11 +251,12 @@ class Trainer {
     t.state = w.obs.state;
     t.next_state = next.state;
     t.accel_mps2 = std::clamp(action.accel_mps2, kAccelMinMps2, kAccelMaxMps2);
-    t.lane_change = allowed_at(w.obs) ? action.lane_change : 0;
+    const bool allowed = allowed_at(w.obs);
+    t.lane_change = allowed ? action.lane_change : 0;
     t.reward = training_reward_includes_collision(config_) ? next.reward : next.reward - next.terms.r_collision;
     t.cost = next.cost;
     t.terminated = next.terminated;
-    t.allowed = allowed_at(w.obs);
+    t.allowed = allowed;
     t.next_allowed = allowed_at(next);
 
     EpisodeStats& e = w.episode;

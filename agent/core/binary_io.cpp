@@ -45,11 +45,6 @@ void write_container_atomic(const std::string& path, const char (&magic)[9], std
   }
 }
 
-std::string read_container(const std::string& path, const char (&magic)[9], std::uint32_t version) {
-  std::uint32_t found = 0;
-  return read_container(path, magic, version, version, found);
-}
-
 std::string read_container(const std::string& path, const char (&magic)[9], std::uint32_t oldest, std::uint32_t newest,
                            std::uint32_t& found_version) {
   std::ifstream in(path, std::ios::binary);

@@ -93,10 +93,8 @@ class BinaryReader {
 void write_container_atomic(const std::string& path, const char (&magic)[9], std::uint32_t version, const std::string& payload);
 
 // Reads and verifies a container: refuses (CheckpointError, saying why) a missing file, wrong magic, a version
-// other than `version`, a truncated or over-long file and a checksum mismatch. Returns the payload.
-std::string read_container(const std::string& path, const char (&magic)[9], std::uint32_t version);
-
-// As read_container, accepting any version in [oldest, newest]; writes the file's version to found_version.
+// outside [oldest, newest], a truncated or over-long file and a checksum mismatch. Returns the payload and
+// writes the file's version to found_version.
 std::string read_container(const std::string& path, const char (&magic)[9], std::uint32_t oldest, std::uint32_t newest,
                            std::uint32_t& found_version);
 

@@ -39,10 +39,7 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   w.put(static_cast<std::uint32_t>(c.pid.form));
   w.put(static_cast<std::int32_t>(c.jc_window_episodes));
   w.put(c.seed);
-  w.put(static_cast<std::uint8_t>(c.lane_change_shield.enabled));  // version 2
-  w.put(c.lane_change_shield.min_gap_m);
-  w.put(c.lane_change_shield.min_ttc_s);
-  w.put(static_cast<std::uint8_t>(c.actor_sees_accel));
+  put_version2_fields(w, c.lane_change_shield, c.actor_sees_accel);
 }
 
 PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
@@ -68,12 +65,7 @@ PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
   c.pid.form = static_cast<PidForm>(form);
   c.jc_window_episodes = r.get<std::int32_t>("jc_window_episodes");
   c.seed = r.get<std::uint64_t>("seed");
-  if (version >= 2) {
-    c.lane_change_shield.enabled = r.get<std::uint8_t>("lane_change_shield") != 0;
-    c.lane_change_shield.min_gap_m = r.get<double>("shield_min_gap_m");
-    c.lane_change_shield.min_ttc_s = r.get<double>("shield_min_ttc_s");
-    c.actor_sees_accel = r.get<std::uint8_t>("actor_sees_accel") != 0;
-  }
+  if (version >= 2) get_version2_fields(r, c.lane_change_shield, c.actor_sees_accel);
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {

@@ -27,6 +27,20 @@ HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>
   return act_from_output<float>(ws.output().col(0), lane_change_allowed, deterministic, heads, rng);
 }
 
+void put_version2_fields(BinaryWriter& w, const ShieldSettings& shield, bool actor_sees_accel) {
+  w.put(static_cast<std::uint8_t>(shield.enabled));
+  w.put(shield.min_gap_m);
+  w.put(shield.min_ttc_s);
+  w.put(static_cast<std::uint8_t>(actor_sees_accel));
+}
+
+void get_version2_fields(BinaryReader& r, ShieldSettings& shield, bool& actor_sees_accel) {
+  shield.enabled = r.get<std::uint8_t>("lane_change_shield") != 0;
+  shield.min_gap_m = r.get<double>("shield_min_gap_m");
+  shield.min_ttc_s = r.get<double>("shield_min_ttc_s");
+  actor_sees_accel = r.get<std::uint8_t>("actor_sees_accel") != 0;
+}
+
 Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, ShieldSettings shield)
     : actor_(std::move(actor)), normalizer_(std::move(normalizer)), heads_(heads), shield_(shield) {
   if (normalizer_.size() != static_cast<std::size_t>(actor_.in_size()))
@@ -63,10 +77,7 @@ void Policy::save(const std::string& path) const {
   w.put_array(normalizer_.low().data(), normalizer_.size());
   w.put_array(normalizer_.high().data(), normalizer_.size());
   w.put(static_cast<std::uint8_t>(normalizer_.enabled()));
-  w.put(static_cast<std::uint8_t>(shield_.enabled));
-  w.put(shield_.min_gap_m);
-  w.put(shield_.min_ttc_s);
-  w.put(static_cast<std::uint8_t>(heads_.actor_sees_accel));
+  put_version2_fields(w, shield_, heads_.actor_sees_accel);
   write_container_atomic(path, kPolicyMagic, kFileVersion, w.bytes());
 }
 
@@ -105,10 +116,7 @@ Policy Policy::load(const std::string& path) {
   const bool enabled = r.get<std::uint8_t>("normalizer enabled") != 0;
   ShieldSettings shield;
   if (version >= 2) {
-    shield.enabled = r.get<std::uint8_t>("shield enabled") != 0;
-    shield.min_gap_m = r.get<double>("shield min gap");
-    shield.min_ttc_s = r.get<double>("shield min ttc");
-    heads.actor_sees_accel = r.get<std::uint8_t>("actor_sees_accel") != 0;
+    get_version2_fields(r, shield, heads.actor_sees_accel);
     if (!std::isfinite(shield.min_gap_m) || !std::isfinite(shield.min_ttc_s) || shield.min_gap_m < 0 || shield.min_ttc_s < 0)
       throw CheckpointError(path + ": bad lane-change shield limits");
   }

@@ -6,6 +6,7 @@
 #include <span>
 #include <string>
 
+#include "binary_io.hpp"
 #include "hybrid_policy.hpp"
 #include "nn/mlp.hpp"
 #include "obs_normalizer.hpp"
@@ -18,6 +19,12 @@ namespace lc::agent {
 HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>& ws, nn::Matrix<float>& input,
                             const ObsNormalizer& normalizer, const HeadConstants& heads,
                             std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng);
+
+// The fields that version 2 of policy and checkpoint files adds, in file order: the lane-change shield
+// (enabled u8, min_gap_m, min_ttc_s f64) and actor_sees_accel (u8).
+void put_version2_fields(BinaryWriter& w, const ShieldSettings& shield, bool actor_sees_accel);
+// Reads the fields put_version2_fields writes (no range checks: the callers validate).
+void get_version2_fields(BinaryReader& r, ShieldSettings& shield, bool& actor_sees_accel);
 
 class Policy {
  public:

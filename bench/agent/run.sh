@@ -24,12 +24,15 @@ fi
 cmake --build "$build" --target agent_update_bench >/dev/null
 bench="$build/bench/agent/agent_update_bench"
 export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
+# field NAME LINE: the number after NAME= in LINE; ratio A B: A / B with two decimals.
+field() { sed -n "s/.*$1=\([0-9.]*\).*/\1/p" <<<"$2"; }
+ratio() { awk -v a="$1" -v t="$2" 'BEGIN { printf "%.2f", a / t }'; }
 
 # Both programs run on the same OpenBLAS kernels: the agent's choice (agent/core/blas_kernel.hpp: AVX-512
 # kernels where OpenBLAS would run AVX2 ones, unless LC_BLAS_CORE=keep), and PyTorch (Debian's, on the same
 # libopenblas) gets that OPENBLAS_CORETYPE too. One more pair at the end runs both on the kernels the
 # environment selects (LC_BLAS_CORE=keep), for information.
-core="$("$bench" --updates 5 | sed -n 's/.*blas_core=\([A-Za-z0-9]*\).*/\1/p')"
+core="$("$bench" --updates 5 | sed -n 's/.*blas_core=\([A-Za-z0-9]*\).*/\1/p')"  # a name, not a number
 echo "OpenBLAS kernels: ${core:-unknown} (environment: OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE:-unset}, LC_BLAS_CORE=${LC_BLAS_CORE:-auto})"
 torch_env=(env)
 [[ -n "$core" ]] && torch_env=(env "OPENBLAS_CORETYPE=$core")
@@ -42,10 +45,10 @@ all_torch=()
 for ((r = 1; r <= rounds; ++r)); do
   line="$("$bench" --updates "$updates")"
   echo "round $r agent: $line"
-  a="$(sed -n 's/.*agent_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$line")"
+  a="$(field agent_updates_per_s "$line")"
   line="$("${torch_env[@]}" /usr/bin/python3 "$reference" --threads 1 --updates "$updates")"
   echo "round $r torch: $line"
-  t="$(sed -n 's/.*torch_pasac_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$line")"
+  t="$(field torch_pasac_updates_per_s "$line")"
   all_agent+=("$a")
   all_torch+=("$t")
   best_agent="$(awk -v x="$a" -v y="$best_agent" 'BEGIN { print (x > y) ? x : y }')"
@@ -53,19 +56,19 @@ for ((r = 1; r <= rounds; ++r)); do
 done
 keep_agent="$(LC_BLAS_CORE=keep "$bench" --updates "$updates")"
 keep_torch="$(/usr/bin/python3 "$reference" --threads 1 --updates "$updates")"
-ka="$(sed -n 's/.*agent_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$keep_agent")"
-kt="$(sed -n 's/.*torch_pasac_updates_per_s=\([0-9.]*\).*/\1/p' <<<"$keep_torch")"
+ka="$(field agent_updates_per_s "$keep_agent")"
+kt="$(field torch_pasac_updates_per_s "$keep_torch")"
 echo "both on the environment's kernels (information): agent: $keep_agent"
 echo "both on the environment's kernels (information): torch: $keep_torch"
-echo "both on the environment's kernels (information): ratio=$(awk -v a="$ka" -v t="$kt" 'BEGIN { printf "%.2f", a / t }')"
+echo "both on the environment's kernels (information): ratio=$(ratio "$ka" "$kt")"
 mem_line="$("$bench" --fill-buffer)"
 echo "full buffer: $mem_line"
-rss="$(sed -n 's/.*rss_mb_full_buffer=\([0-9.]*\).*/\1/p' <<<"$mem_line")"
-ratio="$(awk -v a="$best_agent" -v t="$best_torch" 'BEGIN { printf "%.2f", a / t }')"
+rss="$(field rss_mb_full_buffer "$mem_line")"
+best_ratio="$(ratio "$best_agent" "$best_torch")"
 # Medians too: on a shared VM one lucky round can move a best-of ratio a lot.
 median() { printf '%s\n' "$@" | sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 med_agent="$(median "${all_agent[@]}")"
 med_torch="$(median "${all_torch[@]}")"
-echo "medians over $rounds rounds: agent_updates_per_s=$med_agent torch_updates_per_s=$med_torch ratio=$(awk -v a="$med_agent" -v t="$med_torch" 'BEGIN { printf "%.2f", a / t }')"
+echo "medians over $rounds rounds: agent_updates_per_s=$med_agent torch_updates_per_s=$med_torch ratio=$(ratio "$med_agent" "$med_torch")"
 echo "machine: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "bench agent: agent_updates_per_s=$best_agent torch_updates_per_s=$best_torch ratio=$ratio rss_mb_full_buffer=$rss"
+echo "bench agent: agent_updates_per_s=$best_agent torch_updates_per_s=$best_torch ratio=$best_ratio rss_mb_full_buffer=$rss"
