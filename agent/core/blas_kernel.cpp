@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "nn/float_kernels.hpp"
+
 extern "C" char* openblas_get_corename(void);  // from OpenBLAS
 
 namespace lc::agent {
@@ -43,7 +45,8 @@ std::string preferred_blas_core() {
 std::string blas_core_description() {
   return "OpenBLAS kernels " + blas_core_name() + " (LC_BLAS_CORE=" + env_or("LC_BLAS_CORE", "auto") +
          ", OPENBLAS_CORETYPE=" + env_or("OPENBLAS_CORETYPE", "unset") +
-         (std::getenv("LC_BLAS_REEXEC") != nullptr ? ", set by the agent" : "") + ")";
+         (std::getenv("LC_BLAS_REEXEC") != nullptr ? ", set by the agent" : "") + "); other loops: " +
+         nn::kernels::instruction_set();
 }
 
 void reexec_with_preferred_blas_core(char** argv) {

@@ -18,7 +18,7 @@ std::string blas_core_name();
 // The OPENBLAS_CORETYPE this process should run with per LC_BLAS_CORE, or "" to keep the running kernels.
 std::string preferred_blas_core();
 
-// One line saying which kernels run and why (for logs).
+// One line saying which kernels run and why, and which instruction set the other loops use (for logs).
 std::string blas_core_description();
 
 // Re-executes this program (same pid, same arguments) with OPENBLAS_CORETYPE = preferred_blas_core() when

@@ -68,11 +68,9 @@ UpdateMetrics PasacAgent::update() {
   noise_rng_.fill_normal(next_noise_.data(), next_noise_.size());
   noise_rng_.fill_normal(noise_.data(), noise_.size());
   UpdateMetrics metrics;
-  metrics.critic = learner_.compute_critic_grads(batch_, next_noise_);
-  learner_.step_critics();
+  metrics.critic = learner_.critic_step(batch_, next_noise_);  // critics stepped, their targets averaged
   metrics.actor = learner_.compute_actor_grads(batch_, noise_, lambda());
   learner_.step_actor();
-  learner_.update_targets();
   if (config_.uses_cost() && !jc_window_.empty()) pid_.update(jc());
   ++grad_steps_;
   metrics.lambda = lambda();

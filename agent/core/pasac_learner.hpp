@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "hybrid_policy.hpp"
@@ -118,46 +119,14 @@ class PasacLearner {
   // Critic losses for this batch; writes q1_grad, q2_grad (and qc_grad for PIDLag). next_noise (1 x batch)
   // is the standard normal noise of a'_c ~ pi(.|s').
   CriticStats compute_critic_grads(const Batch<T>& batch, const Row& next_noise) {
-    reserve(batch.size());
-    const int n = batch.size();
-    const int sd = config_.state_dim;
-    const T alpha = static_cast<T>(config_.alpha), gamma = static_cast<T>(config_.gamma);
-    const bool cost = config_.uses_cost();
-    // Targets: a' ~ pi(.|s'), exact expectation over the discrete action, mask at s'.
-    actor.forward(actor_input(batch.next_state, heads_, actor_in_), ws_actor_);
-    evaluate_policy(ws_actor_.output(), next_noise, batch.next_allowed, heads_, pol_next_);
-    critic_in_next_.topRows(sd) = batch.next_state;
-    write_action_feature(pol_next_, critic_in_next_);
-    // The targets borrow the online critics' workspaces (only their outputs are kept), keeping the
-    // working set small.
-    q1_target.forward(critic_in_next_, ws_q1_);
-    q2_target.forward(critic_in_next_, ws_q2_);
-    if (cost) qc_target.forward(critic_in_next_, ws_qc_);
-    const Matrix& t1 = ws_q1_.output();
-    const Matrix& t2 = ws_q2_.output();
-    const Matrix& tc = ws_qc_.output();
-    for (int i = 0; i < n; ++i) {
-      const T m0 = std::min(t1(0, i), t2(0, i)), m1 = std::min(t1(1, i), t2(1, i));
-      const T v = pol_next_.p0(i) * (m0 - alpha * pol_next_.logp0(i)) + pol_next_.p1(i) * (m1 - alpha * pol_next_.logp1(i)) -
-                  alpha * pol_next_.logp_c(i);
-      const T not_done = T(1) - batch.terminated(i);
-      target_(i) = batch.reward(i) + gamma * not_done * v;
-      if (cost) {
-        target_cost_(i) = batch.cost(i) + gamma * not_done * (pol_next_.p0(i) * tc(0, i) + pol_next_.p1(i) * tc(1, i));
-      }
-    }
-    // Online critics at (s, a_c) taken.
-    critic_in_.topRows(sd) = batch.state;
-    if (config_.critic_action_scaled)
-      critic_in_.row(sd) = ((batch.accel - static_cast<T>(config_.accel_bias)) / static_cast<T>(config_.accel_scale)).matrix();
-    else
-      critic_in_.row(sd) = batch.accel.matrix();
-    CriticStats stats;
-    stats.target_mean = static_cast<double>(target_.mean());
-    critic_regression(q1, ws_q1_, batch, target_, q1_grad, stats.qf1_loss, stats.q1_mean);
-    critic_regression(q2, ws_q2_, batch, target_, q2_grad, stats.qf2_loss, stats.q2_mean);
-    if (cost) critic_regression(qc, ws_qc_, batch, target_cost_, qc_grad, stats.qc_loss, stats.qc_mean);
-    return stats;
+    return critic_pass(batch, next_noise, /*step_each=*/false);
+  }
+
+  // The critic half of a gradient step: compute_critic_grads, step_critics and the Polyak update of the
+  // critics' targets, each critic stepped and averaged right after its gradient, while that is in cache.
+  // Same result as the three calls (the targets are read only before any critic steps).
+  CriticStats critic_step(const Batch<T>& batch, const Row& next_noise) {
+    return critic_pass(batch, next_noise, /*step_each=*/true);
   }
 
   // Actor loss for this batch with the current critics; writes actor_grad only (the critics are
@@ -268,9 +237,9 @@ class PasacLearner {
   // Polyak averaging: target = (1 - tau) target + tau online.
   void update_targets() {
     const T tau = static_cast<T>(config_.tau), keep = static_cast<T>(1.0 - config_.tau);
-    q1_target.params() = keep * q1_target.params() + tau * q1.params();
-    q2_target.params() = keep * q2_target.params() + tau * q2.params();
-    if (config_.uses_cost()) qc_target.params() = keep * qc_target.params() + tau * qc.params();
+    polyak(q1_target, q1, keep, tau);
+    polyak(q2_target, q2, keep, tau);
+    if (config_.uses_cost()) polyak(qc_target, qc, keep, tau);
   }
 
   // y of the last critic step, (1 x batch).
@@ -298,11 +267,69 @@ class PasacLearner {
   nn::Adam<T> make_adam(Eigen::Index params, double lr) const {
     return nn::Adam<T>(params, lr, config_.adam_beta1, config_.adam_beta2, config_.adam_eps);
   }
+  // target = keep target + tau online, parameter by parameter.
+  static void polyak(nn::Mlp<T>& target, const nn::Mlp<T>& online, T keep, T tau) {
+    if constexpr (std::is_same_v<T, float>) {
+      nn::kernels::polyak(target.params().data(), online.params().data(), target.num_params(), keep, tau);
+    } else {
+      target.params() = keep * target.params() + tau * online.params();
+    }
+  }
   // Writes the critic action input row from a policy sample: tanh(u) = (a_c - b)/k if scaled, else a_c.
   void write_action_feature(const PolicySample<T>& pol, Matrix& input) const {
     const int row = config_.state_dim;
     if (config_.critic_action_scaled) input.row(row) = pol.tanh_u.matrix();
     else input.row(row) = pol.accel.matrix();
+  }
+  // Targets, then each critic's regression; with step_each each critic takes its Adam step and moves its
+  // target right after its gradient.
+  CriticStats critic_pass(const Batch<T>& batch, const Row& next_noise, bool step_each) {
+    reserve(batch.size());
+    const int n = batch.size();
+    const int sd = config_.state_dim;
+    const T alpha = static_cast<T>(config_.alpha), gamma = static_cast<T>(config_.gamma);
+    const bool cost = config_.uses_cost();
+    // Targets: a' ~ pi(.|s'), exact expectation over the discrete action, mask at s'.
+    actor.forward(actor_input(batch.next_state, heads_, actor_in_), ws_actor_);
+    evaluate_policy(ws_actor_.output(), next_noise, batch.next_allowed, heads_, pol_next_);
+    critic_in_next_.topRows(sd) = batch.next_state;
+    write_action_feature(pol_next_, critic_in_next_);
+    // The targets borrow the online critics' workspaces (only their outputs are kept), keeping the
+    // working set small.
+    q1_target.forward(critic_in_next_, ws_q1_);
+    q2_target.forward(critic_in_next_, ws_q2_);
+    if (cost) qc_target.forward(critic_in_next_, ws_qc_);
+    const Matrix& t1 = ws_q1_.output();
+    const Matrix& t2 = ws_q2_.output();
+    const Matrix& tc = ws_qc_.output();
+    for (int i = 0; i < n; ++i) {
+      const T m0 = std::min(t1(0, i), t2(0, i)), m1 = std::min(t1(1, i), t2(1, i));
+      const T v = pol_next_.p0(i) * (m0 - alpha * pol_next_.logp0(i)) + pol_next_.p1(i) * (m1 - alpha * pol_next_.logp1(i)) -
+                  alpha * pol_next_.logp_c(i);
+      const T not_done = T(1) - batch.terminated(i);
+      target_(i) = batch.reward(i) + gamma * not_done * v;
+      if (cost) {
+        target_cost_(i) = batch.cost(i) + gamma * not_done * (pol_next_.p0(i) * tc(0, i) + pol_next_.p1(i) * tc(1, i));
+      }
+    }
+    // Online critics at (s, a_c) taken.
+    critic_in_.topRows(sd) = batch.state;
+    if (config_.critic_action_scaled)
+      critic_in_.row(sd) = ((batch.accel - static_cast<T>(config_.accel_bias)) / static_cast<T>(config_.accel_scale)).matrix();
+    else
+      critic_in_.row(sd) = batch.accel.matrix();
+    CriticStats stats;
+    stats.target_mean = static_cast<double>(target_.mean());
+    const T tau = static_cast<T>(config_.tau), keep = static_cast<T>(1.0 - config_.tau);
+    critic_regression(q1, ws_q1_, batch, target_, q1_grad, stats.qf1_loss, stats.q1_mean);
+    if (step_each) q1_opt.step_with_polyak(q1.params(), q1_grad, q1_target.params(), keep, tau);
+    critic_regression(q2, ws_q2_, batch, target_, q2_grad, stats.qf2_loss, stats.q2_mean);
+    if (step_each) q2_opt.step_with_polyak(q2.params(), q2_grad, q2_target.params(), keep, tau);
+    if (cost) {
+      critic_regression(qc, ws_qc_, batch, target_cost_, qc_grad, stats.qc_loss, stats.qc_mean);
+      if (step_each) qc_opt.step_with_polyak(qc.params(), qc_grad, qc_target.params(), keep, tau);
+    }
+    return stats;
   }
   // MSE regression of critic[a_d] on target over critic_in_; writes grad, loss and mean Q.
   void critic_regression(const nn::Mlp<T>& net, nn::MlpWorkspace<T>& ws, const Batch<T>& batch, const Row& target,

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "blas_kernel.hpp"
+#include "nn/float_kernels.hpp"
 #include "pasac_agent.hpp"
 
 namespace {
@@ -106,7 +107,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < updates; ++i) sink += agent.update().critic.qf1_loss;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu = cpu_seconds() - cpu0;
-  std::printf("agent_updates_per_s=%.1f cpu_updates_per_s=%.1f updates=%d batch=%d hidden=%d loss_sum=%.3g blas_core=%s\n",
-              updates / seconds, updates / cpu, updates, batch, hidden, sink, lc::agent::blas_core_name().c_str());
+  std::printf("agent_updates_per_s=%.1f cpu_updates_per_s=%.1f updates=%d batch=%d hidden=%d loss_sum=%.3g blas_core=%s loops=%s\n",
+              updates / seconds, updates / cpu, updates, batch, hidden, sink, lc::agent::blas_core_name().c_str(),
+              lc::agent::nn::kernels::instruction_set());
   return 0;
 }

@@ -3,6 +3,7 @@ add_executable(agent_core_tests
   gradient_check_test.cpp
   loss_value_test.cpp
   nn_test.cpp
+  float_kernels_test.cpp
   pid_lagrangian_test.cpp
   replay_buffer_test.cpp
   checkpoint_test.cpp

@@ -3,7 +3,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
+#include "nn/float_kernels.hpp"
 #include "nn/mlp.hpp"
 
 namespace lc::agent::nn {
@@ -19,21 +21,31 @@ class Adam {
 
   // One step: m = b1 m + (1-b1) g; v = b2 v + (1-b2) g^2; p -= lr/(1-b1^t) * m / (sqrt(v)/sqrt(1-b2^t) + eps).
   void step(Vector<T>& params, const Vector<T>& grads) {
-    ++step_count_;
-    const double bias_correction1 = 1.0 - std::pow(beta1_, static_cast<double>(step_count_));
-    const double bias_correction2 = 1.0 - std::pow(beta2_, static_cast<double>(step_count_));
-    const T step_size = static_cast<T>(lr_ / bias_correction1);
-    const T sqrt_bc2 = static_cast<T>(std::sqrt(bias_correction2));
-    const T b1 = static_cast<T>(beta1_), b2 = static_cast<T>(beta2_);
-    const T one_minus_b1 = static_cast<T>(1.0 - beta1_), one_minus_b2 = static_cast<T>(1.0 - beta2_);
-    const T eps = static_cast<T>(eps_);
-    auto p = params.array();
-    auto m = m_.array();
-    auto v = v_.array();
-    const auto g = grads.array();
-    m = b1 * m + one_minus_b1 * g;
-    v = b2 * v + one_minus_b2 * g.square();
-    p -= step_size * (m / (v.sqrt() / sqrt_bc2 + eps));
+    const Coefficients c = next_coefficients();
+    if constexpr (std::is_same_v<T, float>) {
+      kernels::adam_step(params.data(), grads.data(), m_.data(), v_.data(), params.size(), c.step_size, c.sqrt_bc2,
+                         c.b1, c.one_minus_b1, c.b2, c.one_minus_b2, c.eps);
+    } else {
+      auto p = params.array();
+      auto m = m_.array();
+      auto v = v_.array();
+      const auto g = grads.array();
+      m = c.b1 * m + c.one_minus_b1 * g;
+      v = c.b2 * v + c.one_minus_b2 * g.square();
+      p -= c.step_size * (m / (v.sqrt() / c.sqrt_bc2 + c.eps));
+    }
+  }
+
+  // step(), then target = keep target + tau params (Polyak averaging towards the new parameters), in one pass.
+  void step_with_polyak(Vector<T>& params, const Vector<T>& grads, Vector<T>& target, T keep, T tau) {
+    if constexpr (std::is_same_v<T, float>) {
+      const Coefficients c = next_coefficients();
+      kernels::adam_step_polyak(params.data(), grads.data(), m_.data(), v_.data(), target.data(), params.size(),
+                                c.step_size, c.sqrt_bc2, c.b1, c.one_minus_b1, c.b2, c.one_minus_b2, c.eps, keep, tau);
+    } else {
+      step(params, grads);
+      target = keep * target + tau * params;
+    }
   }
 
   // First moments, (num_params).
@@ -50,6 +62,20 @@ class Adam {
   double lr() const { return lr_; }
 
  private:
+  // Constants of one step, in T.
+  struct Coefficients {
+    T step_size, sqrt_bc2, b1, one_minus_b1, b2, one_minus_b2, eps;
+  };
+  // Counts the step and returns its constants: step_size = lr / (1 - b1^t), sqrt_bc2 = sqrt(1 - b2^t).
+  Coefficients next_coefficients() {
+    ++step_count_;
+    const double bias_correction1 = 1.0 - std::pow(beta1_, static_cast<double>(step_count_));
+    const double bias_correction2 = 1.0 - std::pow(beta2_, static_cast<double>(step_count_));
+    return {static_cast<T>(lr_ / bias_correction1), static_cast<T>(std::sqrt(bias_correction2)), static_cast<T>(beta1_),
+            static_cast<T>(1.0 - beta1_),           static_cast<T>(beta2_),                      static_cast<T>(1.0 - beta2_),
+            static_cast<T>(eps_)};
+  }
+
   double lr_ = 1e-3;               // step size
   double beta1_ = 0.9;             // first-moment decay
   double beta2_ = 0.999;           // second-moment decay

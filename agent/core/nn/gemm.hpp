@@ -1,4 +1,4 @@
-// Column-major GEMM C = alpha op(A) op(B) + beta C straight through the Fortran BLAS (OpenBLAS), so that
+// Column-major GEMM C = alpha op(A) op(B) + beta C (and the transposed GEMV) straight through the Fortran BLAS (OpenBLAS), so that
 // beta = 0 needs no prior zeroing and no temporary is formed. Eigen declares sgemm_/dgemm_ under EIGEN_USE_BLAS.
 #pragma once
 
@@ -22,6 +22,21 @@ inline void gemm(bool trans_a, bool trans_b, int m, int n, int k, double alpha, 
                  const double* b, int ldb, double beta, double* c, int ldc) {
   const char ta = trans_a ? 'T' : 'N', tb = trans_b ? 'T' : 'N';
   dgemm_(&ta, &tb, &m, &n, &k, &alpha, a, &lda, b, &ldb, &beta, c, &ldc);
+}
+
+// y (n) = alpha A^T x + beta y for A (m x n, leading dim lda) and x (m): one dot product per column of A.
+inline void gemv_transposed(int m, int n, float alpha, const float* a, int lda, const float* x, float beta, float* y) {
+  const char t = 'T';
+  const int one = 1;
+  sgemv_(&t, &m, &n, &alpha, a, &lda, x, &one, &beta, y, &one);
+}
+
+// Double-precision overload (gradient checks).
+inline void gemv_transposed(int m, int n, double alpha, const double* a, int lda, const double* x, double beta,
+                            double* y) {
+  const char t = 'T';
+  const int one = 1;
+  dgemv_(&t, &m, &n, &alpha, a, &lda, x, &one, &beta, y, &one);
 }
 
 }  // namespace lc::agent::nn

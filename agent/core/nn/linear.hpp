@@ -5,6 +5,9 @@
 
 #include <Eigen/Dense>
 
+#include <type_traits>
+
+#include "nn/float_kernels.hpp"
 #include "nn/gemm.hpp"
 #include "nn/relu.hpp"
 
@@ -31,10 +34,14 @@ struct Linear {
   void backward_params(const T* x, int ld_x, int n, const T* dy, T* grads) const {
     gemm(false, true, out, in, n, T(1), dy, out, x, ld_x, T(0), grads + weight_offset, out);
     T* db = grads + bias_offset;
-    for (int r = 0; r < out; ++r) db[r] = T(0);
-    for (int j = 0; j < n; ++j) {
-      const T* col = dy + static_cast<Eigen::Index>(j) * out;
-      for (int r = 0; r < out; ++r) db[r] += col[r];
+    if constexpr (std::is_same_v<T, float>) {
+      kernels::sum_columns(dy, out, n, db);
+    } else {
+      for (int r = 0; r < out; ++r) db[r] = T(0);
+      for (int j = 0; j < n; ++j) {
+        const T* col = dy + static_cast<Eigen::Index>(j) * out;
+        for (int r = 0; r < out; ++r) db[r] += col[r];
+      }
     }
   }
 
@@ -43,20 +50,33 @@ struct Linear {
     gemm(true, false, in, n, out, T(1), params + weight_offset, out, dy, out, T(0), dx, in);
   }
 
+  // dx (in x n) = (W^T dy) .* relu'(x) for the layer below's ReLU output x: column j of x is act column
+  // cols[j] (column j when cols is null); act has leading dim in, dy (out x n) leading dim out.
+  void backward_input_relu(const T* params, const T* dy, int n, const T* act, const int* cols, T* dx) const {
+    if constexpr (std::is_same_v<T, float>) {
+      if (out <= kernels::kNarrowMaxOut && out * in <= kernels::kNarrowMaxWeights) {
+        kernels::narrow_backward_relu(params + weight_offset, out, in, dy, n, act, cols, dx);
+        return;
+      }
+    }
+    backward_input(params, dy, n, dx);
+    if (cols != nullptr) relu_backward_columns(act, cols, n, in, dx);
+    else relu_backward(act, dx, static_cast<Eigen::Index>(in) * n);
+  }
+
   // dLoss/dx(row, j) = W(:, row) . dy(:, j) for the n columns of dy (out x n), written to dx_row[j].
   void backward_input_row(const T* params, const T* dy, int n, int row, T* dx_row) const {
     const T* w = params + weight_offset + static_cast<Eigen::Index>(row) * out;
-    for (int j = 0; j < n; ++j) {
-      const T* d = dy + static_cast<Eigen::Index>(j) * out;
-      T sum = T(0);
-      for (int r = 0; r < out; ++r) sum += w[r] * d[r];
-      dx_row[j] = sum;
-    }
+    gemv_transposed(out, n, T(1), dy, out, w, T(0), dx_row);
   }
 
  private:
   // y(:, j) += b for every column, with the ReLU fused into the same pass when relu.
   void add_bias_columns(const T* b, int n, T* y, bool relu) const {
+    if constexpr (std::is_same_v<T, float>) {
+      kernels::add_bias_columns(b, out, n, y, relu);
+      return;
+    }
     for (int j = 0; j < n; ++j) {
       T* col = y + static_cast<Eigen::Index>(j) * out;
       if (relu) {

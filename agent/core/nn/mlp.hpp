@@ -157,8 +157,7 @@ class Mlp {
     const T* upper = out_grad;
     for (int l = num_layers() - 1; l > 0; --l) {
       T* prev = scratch.delta[l - 1].data();
-      layers_[l].backward_input(params_.data(), upper, m, prev);
-      relu_backward_columns(ws.act[l - 1].data(), cols, m, layers_[l].in, prev);
+      layers_[l].backward_input_relu(params_.data(), upper, m, ws.act[l - 1].data(), cols, prev);
       upper = prev;
     }
     T* contribution = scratch.row.data();
@@ -191,9 +190,8 @@ class Mlp {
 
   // delta[l-1] (in x n) = (W_l^T delta[l]) .* relu'(act[l-1]).
   void propagate_hidden(MlpWorkspace<T>& ws, MlpWorkspace<T>* scratch, int l, int n) const {
-    T* prev = delta_of(ws, scratch, l - 1).data();
-    layers_[l].backward_input(params_.data(), delta_of(ws, scratch, l).data(), n, prev);
-    relu_backward(ws.act[l - 1].data(), prev, static_cast<Eigen::Index>(layers_[l].in) * n);
+    layers_[l].backward_input_relu(params_.data(), delta_of(ws, scratch, l).data(), n, ws.act[l - 1].data(), nullptr,
+                                   delta_of(ws, scratch, l - 1).data());
   }
 
   std::vector<int> sizes_;                    // {in, hidden..., out}
