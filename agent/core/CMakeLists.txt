@@ -17,5 +17,5 @@ add_library(agent_core STATIC
 # sqrt without errno, so that Adam's loop vectorises (the loops there never take sqrt of a negative).
 set_source_files_properties(nn/float_kernels.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(agent_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(agent_core PUBLIC EIGEN_USE_BLAS EIGEN_DONT_PARALLELIZE)
+target_compile_definitions(agent_core PUBLIC EIGEN_USE_BLAS EIGEN_DONT_PARALLELIZE EIGEN_MAX_ALIGN_BYTES=64)
 target_link_libraries(agent_core PUBLIC Eigen3::Eigen ${OPENBLAS_LIBRARY} spdlog::spdlog PRIVATE project_warnings)
