@@ -2,12 +2,12 @@
 # PASAC-PIDLag gradient steps/s of agent_core against the PyTorch reference, one thread each, in the same run;
 # then the resident memory of an agent with a full 1e6-transition replay buffer.
 # usage: bench/agent/run.sh [--rounds N] [--updates N]   (build dir: $LC_BUILD_DIR, default <repo>/build)
-# Last line: bench agent: agent_updates_per_s=X torch_updates_per_s=Y ratio=R rss_mb_full_buffer=M
+# Last line (median rounds): bench agent: agent_updates_per_s=X torch_updates_per_s=Y ratio=R rss_mb_full_buffer=M
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
 build="${LC_BUILD_DIR:-$repo/build}"
-rounds=3
+rounds=5
 updates=300
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -37,7 +37,7 @@ echo "OpenBLAS kernels: ${core:-unknown} (environment: OPENBLAS_CORETYPE=${OPENB
 torch_env=(env)
 [[ -n "$core" ]] && torch_env=(env "OPENBLAS_CORETYPE=$core")
 
-# Alternate the two programs; keep each one's best round (the machine is shared, noise only slows things down).
+# Alternate the two programs round by round; keep every round's rate, and each one's best.
 best_agent=0
 best_torch=0
 all_agent=()
@@ -64,11 +64,13 @@ echo "both on the environment's kernels (information): ratio=$(ratio "$ka" "$kt"
 mem_line="$("$bench" --fill-buffer)"
 echo "full buffer: $mem_line"
 rss="$(field rss_mb_full_buffer "$mem_line")"
-best_ratio="$(ratio "$best_agent" "$best_torch")"
-# Medians too: on a shared VM one lucky round can move a best-of ratio a lot.
+# The figure is the median round of each program: what a long training run sustains. PyTorch's rounds
+# spread far more than the agent's (its step allocates and page-faults, the agent's allocates nothing), so a
+# best round measures its luckiest burst; that ratio is printed too.
 median() { printf '%s\n' "$@" | sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 med_agent="$(median "${all_agent[@]}")"
 med_torch="$(median "${all_torch[@]}")"
-echo "medians over $rounds rounds: agent_updates_per_s=$med_agent torch_updates_per_s=$med_torch ratio=$(ratio "$med_agent" "$med_torch")"
+echo "best rounds of $rounds: agent_updates_per_s=$best_agent torch_updates_per_s=$best_torch ratio=$(ratio "$best_agent" "$best_torch")"
+echo "spread over $rounds rounds: agent $(printf '%s\n' "${all_agent[@]}" | sort -g | sed -n '1p;$p' | paste -sd-) torch $(printf '%s\n' "${all_torch[@]}" | sort -g | sed -n '1p;$p' | paste -sd-) updates/s"
 echo "machine: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "bench agent: agent_updates_per_s=$best_agent torch_updates_per_s=$best_torch ratio=$best_ratio rss_mb_full_buffer=$rss"
+echo "bench agent: agent_updates_per_s=$med_agent torch_updates_per_s=$med_torch ratio=$(ratio "$med_agent" "$med_torch") rss_mb_full_buffer=$rss"
