@@ -18,8 +18,8 @@
 
 #include "env_client.hpp"
 #include "eval_metrics.hpp"
-#include "policy.hpp"
 #include "lane_change_shield.hpp"
+#include "policy.hpp"
 #include "step_csv.hpp"
 #include "stop_signal.hpp"
 

@@ -7,8 +7,6 @@
 // everything runs on one thread, and the same seed gives the same run.
 #include "trainer.hpp"
 
-#include "blas_kernel.hpp"
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -24,10 +22,11 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "blas_kernel.hpp"
 #include "env_client.hpp"
 #include "json_codec.hpp"
-#include "pasac_agent.hpp"
 #include "lane_change_shield.hpp"
+#include "pasac_agent.hpp"
 #include "stop_signal.hpp"
 
 namespace lc::app {

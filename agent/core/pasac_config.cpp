@@ -59,10 +59,12 @@ void PasacConfig::validate() const {
   require(finite(pid.lambda_init) && pid.lambda_init >= 0, "pid.lambda_init must be finite and >= 0");
   require(pid.form == PidForm::kPositional || pid.form == PidForm::kIncremental, "pid.form unknown");
   require(jc_window_episodes > 0, "jc_window_episodes must be > 0");
-  require(finite(lane_change_shield.min_gap_m) && lane_change_shield.min_gap_m >= 0,
-          "shield_min_gap_m must be finite and >= 0");
-  require(finite(lane_change_shield.min_ttc_s) && lane_change_shield.min_ttc_s >= 0,
-          "shield_min_ttc_s must be finite and >= 0");
+  lane_change_shield.validate();
+}
+
+void ShieldSettings::validate() const {
+  require(finite(min_gap_m) && min_gap_m >= 0, "shield_min_gap_m must be finite and >= 0");
+  require(finite(min_ttc_s) && min_ttc_s >= 0, "shield_min_ttc_s must be finite and >= 0");
 }
 
 std::vector<int> PasacConfig::actor_sizes() const {

@@ -45,6 +45,9 @@ struct ShieldSettings {
   bool enabled = false;     // lane_change_shield: mask unsafe lane changes
   double min_gap_m = 10.0;  // shield_min_gap_m: least front and rear bumper gap on the target lane, m
   double min_ttc_s = 2.7;   // shield_min_ttc_s: least TTC to the target lane's front and rear vehicles, s
+
+  // Throws std::invalid_argument naming a limit that is negative or non-finite.
+  void validate() const;
 };
 
 struct PasacConfig {

@@ -140,14 +140,7 @@ class PasacLearner {
     const T alpha = static_cast<T>(config_.alpha);
     const T lam = cost ? static_cast<T>(lambda) : T(0);
     const T w = T(1) / (static_cast<T>(n) * (T(1) + lam));  // d mean((.)/(1+lambda)) / d(per-sample term)
-    const Matrix& actor_x = actor_input(batch.state, heads_, actor_in_);
-    actor.forward(actor_x, ws_actor_);
-    evaluate_policy(ws_actor_.output(), noise, batch.allowed, heads_, pol_);
-    critic_in_.topRows(sd) = batch.state;
-    write_action_feature(pol_, critic_in_);
-    q1.forward(critic_in_, ws_q1_);
-    q2.forward(critic_in_, ws_q2_);
-    if (cost) qc.forward(critic_in_, ws_qc_);
+    const Matrix& actor_x = policy_then_critics(batch.state, noise, batch.allowed, pol_, critic_in_, q1, q2, qc);
     const Matrix& o1 = ws_q1_.output();
     const Matrix& o2 = ws_q2_.output();
     Matrix& gc = ws_qc_.output_grad();
@@ -275,6 +268,22 @@ class PasacLearner {
       target.params() = keep * target.params() + tau * online.params();
     }
   }
+  // The actor at state (a sample with this noise and mask into pol), then c1, c2 (and cc for PIDLag) at
+  // [state; the sample's action feature] (written to critic_input) into ws_q1_, ws_q2_, ws_qc_. Returns
+  // the actor's input.
+  const Matrix& policy_then_critics(const Matrix& state, const Row& noise, const Row& allowed, PolicySample<T>& pol,
+                                    Matrix& critic_input, const nn::Mlp<T>& c1, const nn::Mlp<T>& c2,
+                                    const nn::Mlp<T>& cc) {
+    const Matrix& actor_x = actor_input(state, heads_, actor_in_);
+    actor.forward(actor_x, ws_actor_);
+    evaluate_policy(ws_actor_.output(), noise, allowed, heads_, pol);
+    critic_input.topRows(config_.state_dim) = state;
+    write_action_feature(pol, critic_input);
+    c1.forward(critic_input, ws_q1_);
+    c2.forward(critic_input, ws_q2_);
+    if (config_.uses_cost()) cc.forward(critic_input, ws_qc_);
+    return actor_x;
+  }
   // Writes the critic action input row from a policy sample: tanh(u) = (a_c - b)/k if scaled, else a_c.
   void write_action_feature(const PolicySample<T>& pol, Matrix& input) const {
     const int row = config_.state_dim;
@@ -289,16 +298,10 @@ class PasacLearner {
     const int sd = config_.state_dim;
     const T alpha = static_cast<T>(config_.alpha), gamma = static_cast<T>(config_.gamma);
     const bool cost = config_.uses_cost();
-    // Targets: a' ~ pi(.|s'), exact expectation over the discrete action, mask at s'.
-    actor.forward(actor_input(batch.next_state, heads_, actor_in_), ws_actor_);
-    evaluate_policy(ws_actor_.output(), next_noise, batch.next_allowed, heads_, pol_next_);
-    critic_in_next_.topRows(sd) = batch.next_state;
-    write_action_feature(pol_next_, critic_in_next_);
-    // The targets borrow the online critics' workspaces (only their outputs are kept), keeping the
-    // working set small.
-    q1_target.forward(critic_in_next_, ws_q1_);
-    q2_target.forward(critic_in_next_, ws_q2_);
-    if (cost) qc_target.forward(critic_in_next_, ws_qc_);
+    // Targets: a' ~ pi(.|s'), exact expectation over the discrete action, mask at s'. The target critics
+    // borrow the online critics' workspaces (only their outputs are kept), keeping the working set small.
+    policy_then_critics(batch.next_state, next_noise, batch.next_allowed, pol_next_, critic_in_next_, q1_target,
+                        q2_target, qc_target);
     const Matrix& t1 = ws_q1_.output();
     const Matrix& t2 = ws_q2_.output();
     const Matrix& tc = ws_qc_.output();

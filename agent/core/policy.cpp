@@ -46,6 +46,7 @@ Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants hea
   if (normalizer_.size() != static_cast<std::size_t>(actor_.in_size()))
     throw std::invalid_argument("Policy: normalizer size does not match the actor input");
   if (actor_.out_size() != 4) throw std::invalid_argument("Policy: actor must have 4 outputs");
+  shield_.validate();
   ws_.resize(actor_.sizes(), 1);
   input_.resize(actor_.in_size(), 1);
 }
@@ -115,11 +116,7 @@ Policy Policy::load(const std::string& path) {
   r.get_array(high.data(), dim, "state_high");
   const bool enabled = r.get<std::uint8_t>("normalizer enabled") != 0;
   ShieldSettings shield;
-  if (version >= 2) {
-    get_version2_fields(r, shield, heads.actor_sees_accel);
-    if (!std::isfinite(shield.min_gap_m) || !std::isfinite(shield.min_ttc_s) || shield.min_gap_m < 0 || shield.min_ttc_s < 0)
-      throw CheckpointError(path + ": bad lane-change shield limits");
-  }
+  if (version >= 2) get_version2_fields(r, shield, heads.actor_sees_accel);
   if (r.remaining() != 0) throw CheckpointError(path + ": " + std::to_string(r.remaining()) + " unread payload bytes");
   try {
     return Policy(std::move(actor), ObsNormalizer(low, high, enabled), heads, shield);

@@ -23,7 +23,7 @@ HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>
 // The fields that version 2 of policy and checkpoint files adds, in file order: the lane-change shield
 // (enabled u8, min_gap_m, min_ttc_s f64) and actor_sees_accel (u8).
 void put_version2_fields(BinaryWriter& w, const ShieldSettings& shield, bool actor_sees_accel);
-// Reads the fields put_version2_fields writes (no range checks: the callers validate).
+// Reads the fields put_version2_fields writes (no range checks: PasacConfig and Policy validate them).
 void get_version2_fields(BinaryReader& r, ShieldSettings& shield, bool& actor_sees_accel);
 
 class Policy {

@@ -61,11 +61,11 @@ void ReplayBuffer::gather(const std::vector<std::int64_t>& indices, const ObsNor
     throw std::invalid_argument("ReplayBuffer::gather: normalizer has " + std::to_string(normalizer.size()) +
                                 " entries, state_dim is " + std::to_string(state_dim_));
   // Random rows of a large buffer miss the cache: ask for all of them first, then read them in order.
-  for (int j = 0; j < n; ++j) {
-    const float* row = &values_[static_cast<std::size_t>(indices[static_cast<std::size_t>(j)] * stride_)];
+  for (const std::int64_t slot : indices) {
+    const float* row = &values_[static_cast<std::size_t>(slot * stride_)];
     for (std::int64_t k = 0; k < stride_; k += 16) __builtin_prefetch(row + k);
     __builtin_prefetch(row + stride_ - 1);
-    __builtin_prefetch(&flags_[static_cast<std::size_t>(indices[static_cast<std::size_t>(j)] * 4)]);
+    __builtin_prefetch(&flags_[static_cast<std::size_t>(slot * 4)]);
   }
   for (int j = 0; j < n; ++j) {
     const std::int64_t slot = indices[static_cast<std::size_t>(j)];
