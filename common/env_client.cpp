@@ -3,8 +3,14 @@
 #include <utility>  // before Asio: Boost 1.74 with C++20 needs std::exchange declared
 
 #include <boost/asio.hpp>
+#include <chrono>
+#include <cerrno>
+#include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
+#include <stdexcept>
+#include <poll.h>
 
 #include "frame.hpp"
 #include "json_codec.hpp"
@@ -21,6 +27,7 @@ struct EnvClient::Impl {
   std::string address;        // "host:port"
   std::string out_frame;      // reused buffer of the outgoing frame (header + payload)
   std::string in_payload;     // reused buffer of the incoming payload
+  double reply_timeout_s = 0; // longest wait for a reply, s (0: forever)
 
   [[noreturn]] void connection_lost(const std::string& what) {
     boost::system::error_code ignored;
@@ -40,20 +47,44 @@ struct EnvClient::Impl {
     if (ec) connection_lost("sending a request failed: " + ec.message());
   }
 
+  // Reads exactly n bytes into data before the deadline (reply_timeout_s after the reply was awaited).
+  void read_exact(void* data, std::size_t n, std::chrono::steady_clock::time_point deadline, const char* what) {
+    auto* p = static_cast<char*>(data);
+    std::size_t got = 0;
+    while (got < n) {
+      if (reply_timeout_s > 0) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+        pollfd pfd{socket.native_handle(), POLLIN, 0};
+        const int ready = left.count() > 0 ? ::poll(&pfd, 1, static_cast<int>(left.count())) : 0;
+        if (ready == 0) {
+          char msg[96];
+          std::snprintf(msg, sizeof(msg), "no reply within %g s (reply_timeout_s)", reply_timeout_s);
+          connection_lost(msg);
+        }
+        if (ready < 0 && errno != EINTR) connection_lost(std::string("waiting for a reply failed: ") + std::strerror(errno));
+        if (ready < 0) continue;
+      }
+      boost::system::error_code ec;
+      const std::size_t k = socket.read_some(asio::buffer(p + got, n - got), ec);
+      if (ec)
+        connection_lost(ec == asio::error::eof ? std::string("the bridge closed the connection") +
+                                                     (got > 0 || std::strcmp(what, "header") != 0 ? " in the middle of a reply" : "")
+                                               : std::string("reading a reply (") + what + ") failed: " + ec.message());
+      got += k;
+    }
+  }
+
   // Reads one reply frame into in_payload.
   void receive_payload() {
+    const auto deadline = std::chrono::steady_clock::now() +
+                          std::chrono::milliseconds(static_cast<long long>(std::ceil(reply_timeout_s * 1000.0)));
     std::uint8_t header[kFrameHeaderBytes];
-    boost::system::error_code ec;
-    asio::read(socket, asio::buffer(header), ec);
-    if (ec)
-      connection_lost(ec == asio::error::eof ? "the bridge closed the connection"
-                                             : "reading a reply failed: " + ec.message());
+    read_exact(header, sizeof header, deadline, "header");
     const std::uint32_t n = decode_frame_header(header);
     if (const auto err = frame_length_error(n))
       connection_lost("reply frame has invalid length " + std::to_string(n) + " (" + *err + ")");
     in_payload.resize(n);
-    asio::read(socket, asio::buffer(in_payload.data(), n), ec);
-    if (ec) connection_lost("reply truncated: " + ec.message());
+    read_exact(in_payload.data(), n, deadline, "payload");
   }
 
   // Parses in_payload; throws on an error reply.
@@ -151,6 +182,19 @@ void EnvClient::close() {
   boost::system::error_code ignored;
   impl_->socket.shutdown(tcp::socket::shutdown_both, ignored);
   impl_->socket.close(ignored);
+}
+
+void EnvClient::disconnect() {
+  if (!impl_ || !impl_->socket.is_open()) return;
+  boost::system::error_code ignored;
+  impl_->socket.shutdown(tcp::socket::shutdown_both, ignored);
+  impl_->socket.close(ignored);
+}
+
+void EnvClient::set_reply_timeout_s(double timeout_s) {
+  if (!std::isfinite(timeout_s) || timeout_s < 0)
+    throw std::invalid_argument("reply timeout must be a finite number >= 0 s");
+  impl_->reply_timeout_s = timeout_s;
 }
 
 bool EnvClient::connected() const { return impl_->socket.is_open(); }

@@ -30,6 +30,10 @@ class EnvClient {
   StepResult step(const Action& action);
   // Sends close (if connected), then closes the socket. Never throws.
   void close();
+  // Closes the socket without a request (after a failure: a hung or dead bridge is not asked). Never throws.
+  void disconnect();
+  // Longest wait for a reply, s (0: forever, the default); past it the call throws "connection" and disconnects.
+  void set_reply_timeout_s(double timeout_s);
   // True while the socket is open.
   bool connected() const;
   // "host:port" of the bridge, for messages.

@@ -12,6 +12,7 @@ packages=(
   python3 python3-numpy python3-matplotlib   # plots (/usr/bin/python3)
   python3-torch                        # reference PyTorch update for bench/run.sh agent
   procps iproute2                      # ps, ss: used by the launch scripts
+  clang libfuzzer-14-dev libclang-rt-14-dev  # libFuzzer targets (fuzz/)
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

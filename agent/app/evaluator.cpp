@@ -16,6 +16,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "bridge_link.hpp"
 #include "env_client.hpp"
 #include "eval_metrics.hpp"
 #include "lane_change_shield.hpp"
@@ -88,7 +89,9 @@ class Evaluator {
       }
     }
     write_markdown(table);
-    for (auto& c : clients_) c->close();
+    for (auto& link : links_)
+      if (link.up()) link.client().close();
+    if (reruns_ > 0) spdlog::warn("{} episodes were interrupted by a bridge failure and re-run from their seeds", reruns_.load());
     return stop_requested() ? 130 : 0;
   }
 
@@ -107,10 +110,8 @@ class Evaluator {
     if (options_.bridges.empty()) throw std::invalid_argument("no --bridge given");
     if (options_.controllers.empty()) throw std::invalid_argument("no controller given (--policy or --sumo-driver)");
     for (const auto& b : options_.bridges) {
-      auto c = std::make_unique<EnvClient>();
-      c->connect(b.host, b.port);
-      c->hello("agent-eval");
-      clients_.push_back(std::move(c));
+      links_.emplace_back(b, "agent-eval", config_.connection);
+      links_.back().connect_now();
     }
     // Refuse unreadable policy files before any episode runs, and say which shield each acts with.
     for (const auto& c : options_.controllers) {
@@ -125,7 +126,7 @@ class Evaluator {
   }
 
   EvalRow run_cell(double density, const EvalController& controller) {
-    const std::size_t n = clients_.size();
+    const std::size_t n = links_.size();
     std::vector<ThreadResult> results(n);
     std::vector<std::exception_ptr> errors(n);
     std::vector<std::thread> threads;
@@ -133,7 +134,7 @@ class Evaluator {
       results[k].metrics = std::make_unique<EvalAccumulator>(density, controller.label);
       threads.emplace_back([&, k] {
         try {
-          run_episodes(*clients_[k], density, controller, k, n, results[k]);
+          run_episodes(links_[k], density, controller, k, n, results[k]);
         } catch (...) {
           errors[k] = std::current_exception();
         }
@@ -165,12 +166,28 @@ class Evaluator {
   }
 
   // Episodes first, first + stride, ... on one bridge.
-  void run_episodes(EnvClient& client, double density, const EvalController& controller, std::size_t first,
+  // The first observation of an episode: a reset, or after a bridge failure a reconnect and reset (blocking,
+  // up to connection.unreachable_limit_s). nullopt when a stop was requested meanwhile.
+  std::optional<StepResult> start_episode(BridgeLink& link, const ResetParams& params) {
+    if (link.up()) {
+      try {
+        return link.client().reset(params);
+      } catch (const EnvError& e) {
+        if (!is_bridge_failure(e)) throw;
+        spdlog::warn("bridge {} failed during reset (seed {}): {}; reconnecting", link.address(), params.seed, e.what());
+        link.fail(e.what());
+      }
+    }
+    auto obs = link.revive_blocking(params, [] { return stop_requested(); });
+    if (obs) spdlog::info("bridge {} serving again after {:.1f} s down", link.address(), link.last_outage_s());
+    return obs;
+  }
+
+  void run_episodes(BridgeLink& link, double density, const EvalController& controller, std::size_t first,
                     std::size_t stride, ThreadResult& out) {
     std::optional<agent::Policy> policy;
     if (!controller.policy_path.empty()) policy = agent::Policy::load(controller.policy_path);
     const agent::ShieldSettings shield = policy ? shield_of(*policy) : agent::ShieldSettings{};
-    agent::Rng unused_rng(0);  // deterministic acting draws nothing
     for (auto j = static_cast<std::int64_t>(first); j < config_.eval.episodes && !stop_requested();
          j += static_cast<std::int64_t>(stride)) {
       ResetParams params;
@@ -179,34 +196,56 @@ class Evaluator {
       params.density_per_lane = config_.env.density_per_lane;
       params.time_limit_s = config_.env.time_limit_s;
       params.ego_driver = policy ? EgoDriver::kAgent : EgoDriver::kSumo;
-      StepResult obs = client.reset(params);
-      EvalAccumulator episode(density, controller.label);  // this episode alone
-      episode.begin_episode(obs);
-      const bool keep_trace = j < config_.eval.trace_episodes;
-      if (keep_trace) out.traces[j].push_back(step_csv_row(static_cast<int>(j), params.seed, Action{}, obs));
-      double cost = 0.0;
-      while (true) {
-        Action action;
-        if (policy) {
-          const bool allowed = shielded_lane_change_allowed(obs, shield);
-          const agent::HybridAction a = policy->act(obs.state, allowed, true, unused_rng);
-          action = {a.accel_mps2, a.lane_change};
+      // An episode a bridge failure cuts short is run again from the start, with the same seed.
+      while (!stop_requested()) {
+        try {
+          if (run_episode(link, params, j, policy, shield, density, controller, out)) break;
+        } catch (const EnvError& e) {
+          if (!is_bridge_failure(e)) throw;
+          spdlog::warn("bridge {} failed during episode {} (seed {}): {}; re-running the episode", link.address(), j,
+                       params.seed, e.what());
+          link.fail(e.what());
+          ++reruns_;
         }
-        const StepResult r = client.step(action);
-        episode.add_step(r);
-        cost += r.cost;
-        if (keep_trace) out.traces[j].push_back(step_csv_row(static_cast<int>(j), params.seed, action, r));
-        if (r.terminated || r.truncated) {
-          const EvalRow e = episode.row();
-          out.episode_rows[j] = {csv_number(density), controller.label, std::to_string(j), std::to_string(params.seed),
-                                 std::to_string(e.steps), csv_number(e.avg_reward * static_cast<double>(e.steps)),
-                                 csv_number(cost), b01(e.collision_rate > 0), b01(r.truncated),
-                                 std::to_string(e.lane_changes), csv_number(e.avg_speed_mps), csv_number(e.avg_jerk_mps3)};
-          out.metrics->merge(episode);
-          break;
-        }
-        obs = r;
       }
+    }
+  }
+
+  // Runs episode j to its end and records it; false when a stop was requested before it began.
+  bool run_episode(BridgeLink& link, const ResetParams& params, std::int64_t j, std::optional<agent::Policy>& policy,
+                   const agent::ShieldSettings& shield, double density, const EvalController& controller,
+                   ThreadResult& out) {
+    agent::Rng unused_rng(0);  // deterministic acting draws nothing
+    out.traces.erase(j);
+    const auto first = start_episode(link, params);
+    if (!first) return false;
+    StepResult obs = *first;
+    EvalAccumulator episode(density, controller.label);  // this episode alone
+    episode.begin_episode(obs);
+    const bool keep_trace = j < config_.eval.trace_episodes;
+    if (keep_trace) out.traces[j].push_back(step_csv_row(static_cast<int>(j), params.seed, Action{}, obs));
+    double cost = 0.0;
+    while (true) {
+      Action action;
+      if (policy) {
+        const bool allowed = shielded_lane_change_allowed(obs, shield);
+        const agent::HybridAction a = policy->act(obs.state, allowed, true, unused_rng);
+        action = {a.accel_mps2, a.lane_change};
+      }
+      const StepResult r = link.client().step(action);
+      episode.add_step(r);
+      cost += r.cost;
+      if (keep_trace) out.traces[j].push_back(step_csv_row(static_cast<int>(j), params.seed, action, r));
+      if (r.terminated || r.truncated) {
+        const EvalRow e = episode.row();
+        out.episode_rows[j] = {csv_number(density), controller.label, std::to_string(j), std::to_string(params.seed),
+                               std::to_string(e.steps), csv_number(e.avg_reward * static_cast<double>(e.steps)),
+                               csv_number(cost), b01(e.collision_rate > 0), b01(r.truncated),
+                               std::to_string(e.lane_changes), csv_number(e.avg_speed_mps), csv_number(e.avg_jerk_mps3)};
+        out.metrics->merge(episode);
+        return true;
+      }
+      obs = r;
     }
   }
 
@@ -238,7 +277,8 @@ class Evaluator {
 
   TrainConfig config_;
   EvalOptions options_;
-  std::vector<std::unique_ptr<EnvClient>> clients_;
+  std::vector<BridgeLink> links_;  // one per bridge, each driven by its own thread during a cell
+  std::atomic<int> reruns_{0};     // episodes re-run after a bridge failure
 };
 
 }  // namespace

@@ -105,6 +105,11 @@ int main(int argc, char** argv) {
       TrainOptions options;
       options.bridges = parse_bridges(bridges);
       if (!resume_dir.empty()) {
+        if (!fs::is_directory(resume_dir))
+          throw std::invalid_argument("--resume " + resume_dir + ": no such run folder (give runs/<name> of an earlier run)");
+        if (!fs::exists(fs::path(resume_dir) / kLatestCheckpoint))
+          throw std::invalid_argument("--resume " + resume_dir + ": it holds no " + kLatestCheckpoint +
+                                      " (the run saved no checkpoint yet: start it again without --resume)");
         options.resume = true;
         options.run_dir = resume_dir;
         if (config_path.empty()) config_path = (fs::path(resume_dir) / "config.toml").string();

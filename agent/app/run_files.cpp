@@ -91,6 +91,45 @@ CsvRows merge_csv_rows(const std::string& path, const std::vector<std::string>& 
   return merged;
 }
 
+std::size_t drop_rows_after(const std::string& path, const std::string& step_column, std::uint64_t max_step) {
+  std::ifstream in(path);
+  if (!in) return 0;
+  std::string header;
+  if (!std::getline(in, header)) return 0;
+  const auto names = split_csv_line(header);
+  const auto col = std::find(names.begin(), names.end(), step_column);
+  if (col == names.end()) throw std::runtime_error(path + ": no column " + step_column);
+  const auto k = static_cast<std::size_t>(col - names.begin());
+  std::string kept = header + "\n", line;
+  std::size_t dropped = 0;
+  while (std::getline(in, line)) {
+    const bool complete = !in.eof();  // the last line of a killed writer has no newline
+    const auto f = split_csv_line(line);
+    bool keep = complete && f.size() == names.size();
+    if (keep) {
+      try {
+        keep = std::stoull(f[k]) <= max_step;
+      } catch (const std::exception&) {
+        keep = false;
+      }
+    }
+    if (keep)
+      kept += line + "\n";
+    else
+      ++dropped;
+  }
+  in.close();
+  if (dropped == 0) return 0;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << kept;
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+  return dropped;
+}
+
 std::string csv_number(double x) {
   if (std::isnan(x)) return "nan";
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";

@@ -35,6 +35,10 @@ using CsvRows = std::vector<std::vector<std::string>>;
 CsvRows merge_csv_rows(const std::string& path, const std::vector<std::string>& columns, const CsvRows& new_rows,
                        std::size_t key_columns);
 
+// Rewrites the CSV file at path (atomically) without the rows whose step_column exceeds max_step, and
+// without a last line cut short (a killed writer). Returns the rows dropped; 0 when the file is missing.
+std::size_t drop_rows_after(const std::string& path, const std::string& step_column, std::uint64_t max_step);
+
 // Formats a number for CSV: integers as such, others with 6 significant digits, inf/nan as "inf"/"nan".
 std::string csv_number(double x);
 

@@ -1,6 +1,7 @@
 #include "train_config.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <iomanip>
 #include <limits>
@@ -162,7 +163,7 @@ const std::vector<Field>& fields() {
     f.push_back(number("train", "updates_per_step", "gradient steps per environment step after learning_starts (1)", [](TrainConfig& c) -> double& { return c.train.updates_per_step; }));
     f.push_back(integer("train", "log_every_steps", "a progress.csv row and progress line every this many env steps (1000)", [](TrainConfig& c) -> std::int64_t& { return c.train.log_every_steps; }));
     f.push_back(integer("train", "checkpoint_every_steps", "a checkpoint every this many env steps; 0: only at the end (50000)", [](TrainConfig& c) -> std::int64_t& { return c.train.checkpoint_every_steps; }));
-    f.push_back(boolean("train", "checkpoint_buffer", "checkpoints include the replay buffer, so a resume is exact (false)", [](TrainConfig& c) -> bool& { return c.train.checkpoint_buffer; }));
+    f.push_back(boolean("train", "checkpoint_buffer", "checkpoints include the replay buffer, so a resume is exact; <= 96 MB at 1e6 transitions (true)", [](TrainConfig& c) -> bool& { return c.train.checkpoint_buffer; }));
     f.push_back(boolean("train", "overlap", "step the environments while the gradient step runs, on two threads (true)", [](TrainConfig& c) -> bool& { return c.train.overlap; }));
     f.push_back(integer("eval", "episodes", "evaluation episodes per density and controller (400)", [](TrainConfig& c) -> std::int64_t& { return c.eval.episodes; }));
     f.push_back({"eval", "densities", "densities to evaluate, veh/km ([10, 15, 18])",
@@ -182,6 +183,10 @@ const std::vector<Field>& fields() {
     f.push_back(integer("eval", "seed_base", "evaluation episode j uses env seed seed_base + j (1000000000000)", [](TrainConfig& c) -> std::uint64_t& { return c.eval.seed_base; }));
     f.push_back(boolean("eval", "lane_change_shield", "also shield policies trained without it: lane changes only when the target lane's gaps are >= 10 m and its TTCs >= 2.7 s; a study, not the paper (false)", [](TrainConfig& c) -> bool& { return c.eval.lane_change_shield; }));
     f.push_back(integer("eval", "trace_episodes", "per-step traces written for the first this many episodes (20)", [](TrainConfig& c) -> std::int64_t& { return c.eval.trace_episodes; }));
+    f.push_back(number("connection", "reply_timeout_s", "a bridge that does not answer a request within this long is taken as failed, s (120)", [](TrainConfig& c) -> double& { return c.connection.reply_timeout_s; }));
+    f.push_back(number("connection", "unreachable_limit_s", "a bridge that cannot serve for this long ends the run, with a checkpoint, s (300)", [](TrainConfig& c) -> double& { return c.connection.unreachable_limit_s; }));
+    f.push_back(number("connection", "retry_initial_s", "first wait before reconnecting to a failed bridge, doubling after each failed attempt, s (0.5)", [](TrainConfig& c) -> double& { return c.connection.retry_initial_s; }));
+    f.push_back(number("connection", "retry_max_s", "longest wait between reconnection attempts, s (10)", [](TrainConfig& c) -> double& { return c.connection.retry_max_s; }));
     return f;
   }();
   return all;
@@ -197,7 +202,7 @@ void read_field(TrainConfig& c, const Field& f, const toml::value& v, const std:
   try {
     f.read(c, v);
   } catch (const std::exception& e) {
-    throw std::invalid_argument(where + ": " + f.section + "." + f.key + ": " + e.what());
+    throw std::invalid_argument(where + ": " + f.section + "." + f.key + ": " + e.what() + " (" + f.doc + ")");
   }
 }
 
@@ -209,7 +214,7 @@ void read_document(TrainConfig& c, const toml::value& doc, const std::string& wh
     if (!table.is_table()) throw std::invalid_argument(where + ": top-level key '" + section + "' is not a [section]");
     for (const auto& [key, value] : table.as_table()) {
       const Field* f = find_field(section, key);
-      if (!f) throw std::invalid_argument(where + ": unknown key " + section + "." + key);
+      if (!f) throw std::invalid_argument(where + ": unknown key " + section + "." + key + " (every key, its type and default: `agent print-config`, configs/README.md)");
       read_field(c, *f, value, where);
     }
   }
@@ -232,7 +237,7 @@ void apply_overrides(TrainConfig& config, const std::vector<std::string>& overri
     const std::string section = item.substr(0, dot);
     const std::string key = item.substr(dot + 1, eq - dot - 1);
     const Field* f = find_field(section, key);
-    if (!f) throw std::invalid_argument("override '" + item + "': unknown key " + section + "." + key);
+    if (!f) throw std::invalid_argument("override '" + item + "': unknown key " + section + "." + key + " (every key, its type and default: `agent print-config`, configs/README.md)");
     std::string literal = item.substr(eq + 1);
     // Bare words (pasac, positional) are taken as strings.
     std::istringstream text("v = " + literal);
@@ -250,6 +255,9 @@ void apply_overrides(TrainConfig& config, const std::vector<std::string>& overri
 TrainConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
   TrainConfig c;
   if (!path.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+      throw std::invalid_argument("config file " + path + " not found (give an existing TOML file, e.g. configs/pasac_pidlag.toml)");
     toml::value doc;
     try {
       doc = toml::parse(path);
@@ -270,7 +278,7 @@ TrainConfig load_config(const std::string& path, const std::vector<std::string>&
 void validate(const TrainConfig& c) {
   c.agent.validate();
   auto require = [](bool ok, const std::string& what) {
-    if (!ok) throw std::invalid_argument("invalid config: " + what);
+    if (!ok) throw std::invalid_argument("invalid config: " + what + " (fix the file or the --set override)");
   };
   require(std::isfinite(c.env.density_veh_per_km) && c.env.density_veh_per_km > 0 && c.env.density_veh_per_km <= 150,
           "env.density_veh_per_km must be in (0, 150]");
@@ -286,6 +294,12 @@ void validate(const TrainConfig& c) {
   for (double d : c.eval.densities) require(std::isfinite(d) && d > 0 && d <= 150, "eval.densities must be in (0, 150]");
   require(c.eval.seed_base >= kTrainSeedStride * 1000000, "eval.seed_base must be >= 1e12 (disjoint from training seeds)");
   require(c.eval.trace_episodes >= 0, "eval.trace_episodes must be >= 0");
+  const auto& n = c.connection;
+  require(std::isfinite(n.reply_timeout_s) && n.reply_timeout_s > 0, "connection.reply_timeout_s must be > 0");
+  require(std::isfinite(n.unreachable_limit_s) && n.unreachable_limit_s > 0, "connection.unreachable_limit_s must be > 0");
+  require(std::isfinite(n.retry_initial_s) && n.retry_initial_s > 0 && n.retry_initial_s <= n.retry_max_s,
+          "connection.retry_initial_s must be > 0 and <= connection.retry_max_s");
+  require(std::isfinite(n.retry_max_s) && n.retry_max_s <= 3600, "connection.retry_max_s must be <= 3600");
 }
 
 std::string to_toml(const TrainConfig& c) {

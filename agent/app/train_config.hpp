@@ -27,8 +27,18 @@ struct TrainSettings {
   double updates_per_step = 1.0;          // gradient steps per environment step (after learning_starts)
   std::int64_t log_every_steps = 1000;    // a progress.csv row (and a progress line) every this many steps
   std::int64_t checkpoint_every_steps = 50000;  // a checkpoint every this many steps (0: only at the end)
-  bool checkpoint_buffer = false;         // checkpoints hold the replay buffer too (resume exactly; ~100 MB)
+  bool checkpoint_buffer = true;          // checkpoints hold the replay buffer too (resume exactly; <= 96 MB)
   bool overlap = true;                    // step the environment while the gradient step runs (2 threads)
+};
+
+// How the trainer and the evaluator treat their bridges' failures.
+struct ConnectionSettings {
+  double reply_timeout_s = 120.0;      // a bridge that has not answered a request after this long is taken
+                                       // as failed (longer than a bridge waits for a restarted SUMO), s
+  double unreachable_limit_s = 300.0;  // a bridge failing to serve for this long ends the run (with a
+                                       // checkpoint and the bridge's name), s
+  double retry_initial_s = 0.5;        // first wait before reconnecting to a failed bridge, s (doubles)
+  double retry_max_s = 10.0;           // longest wait between reconnection attempts, s
 };
 
 // Evaluator settings.
@@ -47,6 +57,7 @@ struct TrainConfig {
   EnvSettings env;           // [env]
   TrainSettings train;       // [train]
   EvalSettings eval;         // [eval]
+  ConnectionSettings connection;  // [connection]
 };
 
 // Training episode i of a run with seed s uses env seed s * kTrainSeedStride + i (disjoint from eval seeds).

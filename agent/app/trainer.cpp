@@ -7,15 +7,18 @@
 // everything runs on one thread, and the same seed gives the same run.
 #include "trainer.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <spdlog/sinks/basic_file_sink.h>
@@ -23,6 +26,8 @@
 #include <spdlog/spdlog.h>
 
 #include "blas_kernel.hpp"
+#include "bridge_link.hpp"
+#include "checkpoint_writer.hpp"
 #include "env_client.hpp"
 #include "json_codec.hpp"
 #include "lane_change_shield.hpp"
@@ -50,10 +55,10 @@ struct EpisodeStats {
 
 // One bridge and the episode running on it.
 struct Worker {
-  std::unique_ptr<EnvClient> client;  // connection to the bridge
-  std::string address;                // host:port
+  BridgeLink link;                    // connection to the bridge (reconnects after a failure)
   StepResult obs;                     // last observation
-  EpisodeStats episode;               // running episode
+  EpisodeStats episode;               // running episode (valid while link.up())
+  std::optional<std::uint64_t> next_index;  // episode index reserved for the reset after a failure
 };
 
 // A transition waiting for the learner thread.
@@ -103,7 +108,7 @@ void write_text_file(const fs::path& path, const std::string& text) {
 
 const std::vector<std::string> kEpisodeColumns = {
     "episode", "global_step", "bridge", "seed", "length", "return", "train_return", "cost",
-    "collided", "truncated", "lane_changes", "avg_speed_mps", "wall_time_s"};
+    "collided", "truncated", "lane_changes", "avg_speed_mps", "wall_time_s", "interrupted"};
 
 const std::vector<std::string> kProgressColumns = {
     "global_step", "wall_time_s", "grad_steps", "episodes", "charts/SPS", "charts/episodic_return",
@@ -127,6 +132,10 @@ class Trainer {
       if (config_.train.overlap) start_learner();
       loop();
       status = stop_requested() ? 130 : 0;
+    } catch (const BridgeUnreachable& e) {
+      log_->error("training stopped: {}; bring the bridge back, then continue with --resume {}", e.what(),
+                  run_dir_.string());
+      status = 1;
     } catch (const std::exception& e) {
       if (stop_requested()) {
         log_->info("interrupted during a request: {}", e.what());
@@ -151,6 +160,8 @@ class Trainer {
     log_ = std::make_shared<spdlog::logger>("train", spdlog::sinks_init_list{console, file});
     log_->set_pattern("[%Y-%m-%d %H:%M:%S] %v");
     log_->flush_on(spdlog::level::info);
+    writer_ = std::make_unique<CheckpointWriter>([this](const CheckpointWriteResult& r) { checkpoint_written(r); });
+    if (options_.resume) remove_partial_checkpoints();
     write_text_file(run_dir_ / "config.toml", to_toml(config_));
     episodes_csv_ = std::make_unique<CsvTable>((run_dir_ / "episodes.csv").string(), kEpisodeColumns);
     progress_csv_ = std::make_unique<CsvTable>((run_dir_ / "progress.csv").string(), kProgressColumns);
@@ -163,12 +174,9 @@ class Trainer {
   void connect_bridges() {
     if (options_.bridges.empty()) throw std::invalid_argument("no --bridge given");
     for (const auto& b : options_.bridges) {
-      Worker w;
-      w.client = std::make_unique<EnvClient>();
-      w.address = b.host + ":" + std::to_string(b.port);
-      w.client->connect(b.host, b.port);
-      spec_ = w.client->hello("agent-train");
-      spdlog::info("bridge {}: {}, sublane {}", w.address, spec_.sumo_version, spec_.sublane);
+      Worker w{BridgeLink(b, "agent-train", config_.connection), {}, {}, {}};
+      spec_ = w.link.connect_now();
+      spdlog::info("bridge {}: {}, sublane {}", w.link.address(), spec_.sumo_version, spec_.sublane);
       workers_.push_back(std::move(w));
     }
   }
@@ -185,6 +193,11 @@ class Trainer {
       log_->info("resumed {} at env step {}, gradient step {}, episode {} (replay buffer {} transitions)",
                  ckpt.string(), agent_->env_steps(), agent_->grad_steps(), agent_->episodes(),
                  agent_->buffer().size());
+      // Rows logged after the checkpoint (a killed run) would be logged again: drop them.
+      for (const char* table : {"episodes.csv", "progress.csv"}) {
+        const std::size_t dropped = drop_rows_after((run_dir_ / table).string(), "global_step", agent_->env_steps());
+        if (dropped > 0) log_->info("{}: dropped {} rows logged after the checkpoint", table, dropped);
+      }
     }
     env_steps_ = agent_->env_steps();
     grad_steps_ = agent_->grad_steps();
@@ -194,14 +207,80 @@ class Trainer {
   }
 
   void start_episodes() {
+    rr_ = static_cast<std::size_t>(env_steps_ % workers_.size());
     for (auto& w : workers_) begin_episode(w);
   }
 
+  std::uint64_t episode_seed(std::uint64_t index) const { return config_.train.seed * kTrainSeedStride + index; }
+
+  // Starts the next episode on w; a bridge failure leaves w down with the episode's index reserved.
   void begin_episode(Worker& w) {
+    const std::uint64_t index = w.next_index ? *w.next_index : next_episode_++;
+    w.next_index.reset();
+    try {
+      w.obs = w.link.client().reset(episode_params(config_, episode_seed(index)));
+    } catch (const EnvError& e) {
+      if (!is_bridge_failure(e)) throw;
+      w.next_index = index;
+      bridge_failed(w, "reset", e.what());
+      return;
+    }
+    start_stats(w, index);
+  }
+
+  void start_stats(Worker& w, std::uint64_t index) {
     w.episode = EpisodeStats{};
-    w.episode.index = next_episode_++;
-    w.episode.seed = config_.train.seed * kTrainSeedStride + w.episode.index;
-    w.obs = w.client->reset(episode_params(config_, w.episode.seed));
+    w.episode.index = index;
+    w.episode.seed = episode_seed(index);
+  }
+
+  // A failed bridge: logs it, drops its connection and schedules a reconnect.
+  void bridge_failed(Worker& w, const char* during, const std::string& what) {
+    log_->warn("bridge {} failed during {} at env step {}: {}; reconnecting (the run ends if it is down for {:g} s)",
+               w.link.address(), during, static_cast<std::uint64_t>(env_steps_), what,
+               config_.connection.unreachable_limit_s);
+    w.link.fail(what);
+    ++bridge_failures_;
+  }
+
+  // The running episode of w is cut short by its bridge: logged as interrupted (its transitions stay in
+  // the replay buffer; the Lagrangian's Jc does not count it).
+  void interrupt_episode(Worker& w, const std::string& what) {
+    const EpisodeStats& e = w.episode;
+    episodes_csv_->write_row({std::to_string(e.index), std::to_string(env_steps_), w.link.address(),
+                              std::to_string(e.seed), std::to_string(e.length), csv_number(e.ret),
+                              csv_number(e.train_ret), csv_number(e.cost), e.collided ? "1" : "0", "0",
+                              std::to_string(e.lane_changes),
+                              csv_number(e.length > 0 ? e.speed_sum_mps / static_cast<double>(e.length) : 0.0),
+                              csv_number(seconds_since(start_time_)), "1"});
+    ++episodes_interrupted_;
+    bridge_failed(w, "step", what + " (episode " + std::to_string(e.index) + " interrupted after " +
+                                 std::to_string(e.length) + " steps)");
+  }
+
+  // Polls the reconnects of down bridges; a bridge that is back starts its reserved episode.
+  void revive_workers() {
+    for (auto& w : workers_) {
+      if (w.link.up()) continue;
+      if (!w.next_index) w.next_index = next_episode_++;
+      const auto obs = w.link.poll_revive(episode_params(config_, episode_seed(*w.next_index)));
+      if (!obs) continue;
+      log_->info("bridge {} serving again after {:.1f} s down (reconnection {})", w.link.address(),
+                 w.link.last_outage_s(), w.link.reconnections());
+      w.obs = *obs;
+      start_stats(w, *w.next_index);
+      w.next_index.reset();
+    }
+  }
+
+  // The next bridge in turn that is up, or nullptr when all are down.
+  Worker* next_worker() {
+    for (std::size_t k = 0; k < workers_.size(); ++k) {
+      Worker& w = workers_[rr_ % workers_.size()];
+      rr_ = (rr_ + 1) % workers_.size();
+      if (w.link.up()) return &w;
+    }
+    return nullptr;
   }
 
   // --- the loop ----------------------------------------------------------------------------------
@@ -210,9 +289,22 @@ class Trainer {
     last_log_time_ = start_time_ = Clock::now();
     last_log_step_ = static_cast<std::int64_t>(env_steps_);
     while (static_cast<std::int64_t>(env_steps_) < total && !stop_requested()) {
-      Worker& w = workers_[static_cast<std::size_t>(env_steps_ % workers_.size())];
+      revive_workers();
+      Worker* worker = next_worker();
+      if (worker == nullptr) {  // every bridge is down: wait for a reconnect
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        continue;
+      }
+      Worker& w = *worker;
       const agent::HybridAction action = choose_action(w.obs);
-      const StepResult next = w.client->step({action.accel_mps2, action.lane_change});
+      StepResult next;
+      try {
+        next = w.link.client().step({action.accel_mps2, action.lane_change});
+      } catch (const EnvError& e) {
+        if (!is_bridge_failure(e)) throw;
+        interrupt_episode(w, e.what());
+        continue;
+      }
       record_step(w, action, next);
       const std::uint64_t step = ++env_steps_;
       if (config_.train.overlap)
@@ -279,12 +371,12 @@ class Trainer {
     }
     recent_.add(e);
     ++episodes_finished_;
-    episodes_csv_->write_row({std::to_string(e.index), std::to_string(env_steps_ + 1), w.address,
+    episodes_csv_->write_row({std::to_string(e.index), std::to_string(env_steps_ + 1), w.link.address(),
                               std::to_string(e.seed), std::to_string(e.length), csv_number(e.ret),
                               csv_number(e.train_ret), csv_number(e.cost), e.collided ? "1" : "0",
                               next.truncated ? "1" : "0", std::to_string(e.lane_changes),
                               csv_number(e.speed_sum_mps / static_cast<double>(e.length)),
-                              csv_number(seconds_since(start_time_))});
+                              csv_number(seconds_since(start_time_)), "0"});
     begin_episode(w);
   }
 
@@ -430,29 +522,66 @@ class Trainer {
                sps, eta_min, ret, cost, 100.0 * collisions, m.critic.qf1_loss, pid ? m.lambda : 0.0);
   }
 
+  // Serialises the agent (training pauses for this alone) and hands the files to the background writer.
   void save_checkpoint(bool periodic) {
-    std::lock_guard agent_lock(agent_mu_);
-    drain_pending();
-    const fs::path latest = run_dir_ / kLatestCheckpoint;
-    agent_->save_checkpoint(latest.string(), config_.train.checkpoint_buffer);
-    if (periodic) {
-      char name[64];
-      std::snprintf(name, sizeof(name), "checkpoints/step_%09llu.ckpt", static_cast<unsigned long long>(env_steps_));
-      fs::copy_file(latest, run_dir_ / name, fs::copy_options::overwrite_existing);
+    const auto start = Clock::now();
+    std::vector<CheckpointFile> files;
+    {
+      std::lock_guard agent_lock(agent_mu_);
+      drain_pending();
+      files.push_back({(run_dir_ / kLatestCheckpoint).string(), agent_->checkpoint_payload(config_.train.checkpoint_buffer)});
+      if (periodic) {
+        char name[64];
+        std::snprintf(name, sizeof(name), "checkpoints/step_%09llu.ckpt", static_cast<unsigned long long>(env_steps_));
+        files.push_back({(run_dir_ / name).string(), agent_->checkpoint_payload(false)});
+      }
     }
-    log_->info("checkpoint at env step {} -> {}", static_cast<std::uint64_t>(env_steps_), latest.string());
+    const double serialise_s = seconds_since(start);
+    const std::size_t bytes = files.front().payload.size();
+    const double waited_s = writer_->submit(std::move(files));
+    const double pause_s = serialise_s + waited_s;
+    longest_checkpoint_pause_s_ = std::max(longest_checkpoint_pause_s_, pause_s);
+    ++checkpoints_;
+    log_->info("checkpoint at env step {}: training paused {:.0f} ms (serialised {:.1f} MB in {:.0f} ms, waited {:.0f} ms "
+               "for the previous write)", static_cast<std::uint64_t>(env_steps_), 1e3 * pause_s, static_cast<double>(bytes) / 1e6,
+               1e3 * serialise_s, 1e3 * waited_s);
+  }
+
+  // Runs on the writer's thread when a checkpoint's files are on disk.
+  void checkpoint_written(const CheckpointWriteResult& r) {
+    if (!r.error.empty()) {
+      log_->error("checkpoint write failed: {} (the previous checkpoint is intact)", r.error);
+      return;
+    }
+    std::string names;
+    for (const auto& p : r.paths) names += (names.empty() ? "" : ", ") + fs::path(p).lexically_relative(run_dir_).string();
+    log_->info("checkpoint written in the background: {} ({:.1f} MB in {:.2f} s, fsync'ed)", names, static_cast<double>(r.bytes) / 1e6, r.write_s);
+  }
+
+  // Removes files a killed run left half-written (never read: resume reads latest.ckpt only).
+  void remove_partial_checkpoints() {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(run_dir_ / "checkpoints", ec)) {
+      if (entry.path().extension() != ".tmp") continue;
+      log_->warn("removing {}: a checkpoint write that did not finish", entry.path().string());
+      fs::remove(entry.path(), ec);
+    }
   }
 
   void finish(int status) {
     try {
       save_checkpoint(false);
+      writer_->wait_idle();
       std::lock_guard agent_lock(agent_mu_);
       agent_->export_policy((run_dir_ / kPolicyFile).string());
       log_->info("exported policy -> {}", (run_dir_ / kPolicyFile).string());
     } catch (const std::exception& e) {
       log_->error("could not save the final checkpoint: {}", e.what());
     }
-    for (auto& w : workers_) w.client->close();
+    for (auto& w : workers_)
+      if (w.link.up()) w.link.client().close();
+    log_->info("checkpoints: {} saved, longest training pause {:.0f} ms; bridge failures: {}, episodes interrupted: {}",
+               checkpoints_, 1e3 * longest_checkpoint_pause_s_, bridge_failures_, episodes_interrupted_);
     const double wall = seconds_since(start_time_);
     log_->info("{} after {} env steps, {} gradient steps, {} episodes, {:.1f} min{}",
                status == 0 ? "done" : (status == 130 ? "interrupted" : "failed"),
@@ -467,6 +596,12 @@ class Trainer {
   std::unique_ptr<CsvTable> episodes_csv_, progress_csv_;
   EnvSpec spec_;
   std::vector<Worker> workers_;
+  std::size_t rr_ = 0;                      // next worker in turn
+  std::uint64_t bridge_failures_ = 0;       // bridge failures seen
+  std::uint64_t episodes_interrupted_ = 0;  // episodes cut short by a failure
+  std::unique_ptr<CheckpointWriter> writer_;  // writes checkpoint files in the background
+  double longest_checkpoint_pause_s_ = 0.0;   // longest pause of training for a checkpoint, s
+  int checkpoints_ = 0;                       // checkpoints saved
   std::unique_ptr<agent::PasacAgent> agent_;
   agent::Policy acting_policy_;   // actor copy this thread acts with (overlap)
   agent::Rng act_rng_{0};         // action noise of acting_policy_ (overlap)

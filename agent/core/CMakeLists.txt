@@ -13,6 +13,7 @@ add_library(agent_core STATIC
   pasac_agent.cpp
   checkpoint.cpp
   blas_kernel.cpp
+  blas_check.cpp
   nn/float_kernels.cpp)
 # sqrt without errno, so that Adam's loop vectorises (the loops there never take sqrt of a negative).
 set_source_files_properties(nn/float_kernels.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -1,6 +1,10 @@
 #include "binary_io.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <unistd.h>
 #include <fstream>
 #include <iterator>
 
@@ -20,29 +24,55 @@ namespace {
 constexpr std::size_t kHeaderBytes = 8 + 4 + 8 + 8;  // magic, version, length, checksum
 }
 
+namespace {
+// Writes all n bytes to fd; false on an error (errno set).
+bool write_all(int fd, const char* data, std::size_t n) {
+  while (n > 0) {
+    const ssize_t k = ::write(fd, data, n);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) return false;
+    data += k;
+    n -= static_cast<std::size_t>(k);
+  }
+  return true;
+}
+
+// fsync of the folder holding path, so a rename in it survives a crash (best effort).
+void sync_parent_dir(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+}  // namespace
+
 void write_container_atomic(const std::string& path, const char (&magic)[9], std::uint32_t version,
                             const std::string& payload) {
   const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot open " + tmp + " for writing");
-    const std::uint64_t length = payload.size();
-    const std::uint64_t checksum = fnv1a64(payload.data(), payload.size());
-    out.write(magic, 8);
-    out.write(reinterpret_cast<const char*>(&version), sizeof version);
-    out.write(reinterpret_cast<const char*>(&length), sizeof length);
-    out.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
-    out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("write to " + tmp + " failed");
-    }
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot open " + tmp + " for writing: " + std::strerror(errno));
+  const std::uint64_t length = payload.size();
+  const std::uint64_t checksum = fnv1a64(payload.data(), payload.size());
+  char header[kHeaderBytes];
+  std::memcpy(header, magic, 8);
+  std::memcpy(header + 8, &version, sizeof version);
+  std::memcpy(header + 12, &length, sizeof length);
+  std::memcpy(header + 20, &checksum, sizeof checksum);
+  const bool ok = write_all(fd, header, kHeaderBytes) && write_all(fd, payload.data(), payload.size()) && ::fsync(fd) == 0;
+  const int saved_errno = errno;
+  ::close(fd);
+  if (!ok) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("writing " + tmp + " failed: " + std::strerror(saved_errno));
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
     std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + std::strerror(e));
   }
+  sync_parent_dir(path);
 }
 
 std::string read_container(const std::string& path, const char (&magic)[9], std::uint32_t oldest, std::uint32_t newest,

@@ -1,6 +1,7 @@
 // Little-endian binary serialisation and the checksummed file container used by checkpoints and
 // exported policies:  magic (8 bytes) | version (u32) | payload length (u64) | FNV-1a 64 of payload (u64) | payload.
-// Files are written atomically: to "<path>.tmp", flushed, then renamed over <path>.
+// Files are written atomically: to "<path>.tmp", fsync'ed, renamed over <path>, then the folder is fsync'ed:
+// a reader sees the old file or the new one, never a part of one, even after a crash or SIGKILL.
 #pragma once
 
 #include <cstdint>
@@ -42,6 +43,8 @@ class BinaryWriter {
   }
   // Bytes written so far.
   const std::string& bytes() const { return bytes_; }
+  // Moves the bytes out (the writer is empty afterwards).
+  std::string take_bytes() { return std::move(bytes_); }
   // Reserves capacity for n more bytes.
   void reserve(std::size_t n) { bytes_.reserve(bytes_.size() + n); }
 

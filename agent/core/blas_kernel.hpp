@@ -22,8 +22,10 @@ std::string preferred_blas_core();
 std::string blas_core_description();
 
 // Re-executes this program (same pid, same arguments) with OPENBLAS_CORETYPE = preferred_blas_core() when
-// that is set; at most once (LC_BLAS_REEXEC marks the second run). If exec fails the program carries on
-// with the kernels already loaded. Call first in main(), before any output.
+// that is set (LC_BLAS_REEXEC=1 marks the second run). The second run checks the kernels against plain
+// loops (blas_check.hpp); on a mismatch it re-executes once more with the machine's OPENBLAS_CORETYPE
+// (LC_BLAS_REEXEC=2) and says so on stderr and in blas_core_description(). If exec fails the program
+// carries on with the kernels already loaded. Call first in main(), before any output.
 void reexec_with_preferred_blas_core(char** argv);
 
 }  // namespace lc::agent

@@ -227,9 +227,17 @@ void PasacAgent::read_state(BinaryReader& r, const std::string& path) {
 }
 
 void PasacAgent::save_checkpoint(const std::string& path, bool include_buffer) const {
+  write_checkpoint_file(path, checkpoint_payload(include_buffer));
+}
+
+std::string PasacAgent::checkpoint_payload(bool include_buffer) const {
   BinaryWriter w;
   write_state(w, include_buffer);
-  write_container_atomic(path, kCheckpointMagic, kCheckpointVersion, w.bytes());
+  return w.take_bytes();
+}
+
+void PasacAgent::write_checkpoint_file(const std::string& path, const std::string& payload) {
+  write_container_atomic(path, kCheckpointMagic, kCheckpointVersion, payload);
 }
 
 std::unique_ptr<PasacAgent> PasacAgent::load_checkpoint(const std::string& path) {
