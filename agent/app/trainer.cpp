@@ -163,8 +163,6 @@ class Trainer {
     writer_ = std::make_unique<CheckpointWriter>([this](const CheckpointWriteResult& r) { checkpoint_written(r); });
     if (options_.resume) remove_partial_checkpoints();
     write_text_file(run_dir_ / "config.toml", to_toml(config_));
-    episodes_csv_ = std::make_unique<CsvTable>((run_dir_ / "episodes.csv").string(), kEpisodeColumns);
-    progress_csv_ = std::make_unique<CsvTable>((run_dir_ / "progress.csv").string(), kProgressColumns);
     log_->info("run folder {} ({}, {} steps, seed {}, reward {} r_collision)", run_dir_.string(),
                agent::algorithm_name(config_.agent.algorithm), config_.train.total_steps, config_.train.seed,
                training_reward_includes_collision(config_) ? "with" : "without");
@@ -199,6 +197,9 @@ class Trainer {
         if (dropped > 0) log_->info("{}: dropped {} rows logged after the checkpoint", table, dropped);
       }
     }
+    // Opened after the rows past the checkpoint are gone (appended to on resume).
+    episodes_csv_ = std::make_unique<CsvTable>((run_dir_ / "episodes.csv").string(), kEpisodeColumns);
+    progress_csv_ = std::make_unique<CsvTable>((run_dir_ / "progress.csv").string(), kProgressColumns);
     env_steps_ = agent_->env_steps();
     grad_steps_ = agent_->grad_steps();
     next_episode_ = agent_->episodes();
@@ -541,6 +542,7 @@ class Trainer {
     const double waited_s = writer_->submit(std::move(files));
     const double pause_s = serialise_s + waited_s;
     longest_checkpoint_pause_s_ = std::max(longest_checkpoint_pause_s_, pause_s);
+    last_checkpoint_step_ = env_steps_;
     ++checkpoints_;
     log_->info("checkpoint at env step {}: training paused {:.0f} ms (serialised {:.1f} MB in {:.0f} ms, waited {:.0f} ms "
                "for the previous write)", static_cast<std::uint64_t>(env_steps_), 1e3 * pause_s, static_cast<double>(bytes) / 1e6,
@@ -570,7 +572,7 @@ class Trainer {
 
   void finish(int status) {
     try {
-      save_checkpoint(false);
+      if (last_checkpoint_step_ != env_steps_) save_checkpoint(false);
       writer_->wait_idle();
       std::lock_guard agent_lock(agent_mu_);
       agent_->export_policy((run_dir_ / kPolicyFile).string());
@@ -602,6 +604,7 @@ class Trainer {
   std::unique_ptr<CheckpointWriter> writer_;  // writes checkpoint files in the background
   double longest_checkpoint_pause_s_ = 0.0;   // longest pause of training for a checkpoint, s
   int checkpoints_ = 0;                       // checkpoints saved
+  std::uint64_t last_checkpoint_step_ = ~0ULL;  // env step of the latest checkpoint
   std::unique_ptr<agent::PasacAgent> agent_;
   agent::Policy acting_policy_;   // actor copy this thread acts with (overlap)
   agent::Rng act_rng_{0};         // action noise of acting_policy_ (overlap)

@@ -1,3 +1,9 @@
 # The whole three-process pipeline through the launch scripts, with a tiny budget (label sumo).
 add_test(NAME pipeline_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_smoke.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(pipeline_smoke PROPERTIES LABELS "sumo;pipeline" TIMEOUT 300)
+# agent train killed with SIGKILL during a checkpoint write, then resumed (label fault).
+add_test(NAME checkpoint_sigkill COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_sigkill.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(checkpoint_sigkill PROPERTIES LABELS "sumo;fault" TIMEOUT 400)
+# SUMO and a bridge killed during training and evaluation; both finish on their own (label fault).
+add_test(NAME train_survives_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_survives_faults.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(train_survives_faults PROPERTIES LABELS "sumo;fault" TIMEOUT 600)
