@@ -84,6 +84,9 @@ int main(int argc, char** argv) {
   std::string print_algorithm = "pasac_pidlag";
   print_cmd->add_option("--algorithm", print_algorithm, "pasac or pasac_pidlag");
 
+  // --- kernels ---
+  auto* kernels_cmd = app.add_subcommand("kernels", "print which OpenBLAS kernels run, why, and how they were checked");
+
   CLI11_PARSE(app, argc, argv);
 
   // One BLAS thread unless OPENBLAS_NUM_THREADS says otherwise: OpenBLAS's idle threads spin, and the
@@ -91,6 +94,10 @@ int main(int argc, char** argv) {
   if (std::getenv("OPENBLAS_NUM_THREADS") == nullptr) openblas_set_num_threads(1);
 
   try {
+    if (*kernels_cmd) {
+      std::cout << lc::agent::blas_core_description() << "\n";
+      return 0;
+    }
     if (*print_cmd) {
       std::cout << to_toml(default_config(print_algorithm));
       return 0;

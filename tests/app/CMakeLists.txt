@@ -3,3 +3,6 @@ add_executable(agent_app_tests train_config_test.cpp eval_metrics_test.cpp run_f
 target_link_libraries(agent_app_tests PRIVATE agent_app GTest::gtest_main project_warnings)
 target_compile_definitions(agent_app_tests PRIVATE LC_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
 gtest_discover_tests(agent_app_tests)
+# Kernels the agent picks itself are checked against plain loops before use (the agent binary, no SUMO).
+add_test(NAME blas_kernel_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blas_kernel_check.sh $<TARGET_FILE:agent>)
+set_tests_properties(blas_kernel_check PROPERTIES LABELS "fault")

@@ -17,6 +17,22 @@ std::string read_all(const std::string& path) {
   return s.str();
 }
 
+TEST(DropRowsAfter, KeepsRowsUpToTheStepAndDropsACutLastLine) {
+  const auto path = (std::filesystem::temp_directory_path() / "lc_drop_rows_test.csv").string();
+  {
+    std::ofstream out(path, std::ios::trunc);
+    out << "episode,global_step,x\n0,100,a\n1,250,b\n2,300,c\n3,301,d\n4,4";  // the last line was cut short
+  }
+  EXPECT_EQ(drop_rows_after(path, "global_step", 300), 2u);
+  EXPECT_EQ(read_all(path), "episode,global_step,x\n0,100,a\n1,250,b\n2,300,c\n");
+  EXPECT_EQ(drop_rows_after(path, "global_step", 300), 0u);  // nothing left to drop: the file is untouched
+  EXPECT_EQ(drop_rows_after(path, "global_step", 100), 2u);
+  EXPECT_EQ(read_all(path), "episode,global_step,x\n0,100,a\n");
+  EXPECT_THROW(drop_rows_after(path, "no_such_column", 1), std::runtime_error);
+  EXPECT_EQ(drop_rows_after(path + ".missing", "global_step", 1), 0u);
+  std::filesystem::remove(path);
+}
+
 TEST(CsvTable, AppendsOnResumeAndRefusesAnotherHeader) {
   const auto path = (std::filesystem::temp_directory_path() / "lc_csv_test.csv").string();
   std::filesystem::remove(path);

@@ -71,6 +71,21 @@ TEST(TrainConfig, BadInputIsRefusedNamingTheKey) {
   expect_error("", {"agent.nope=1"}, "unknown key agent.nope");
   expect_error("", {"gamma=1"}, "expected section.key=value");
   expect_error("", {"train.total_steps=ten"}, "train.total_steps: expected an integer");
+  expect_error("", {"connection.reply_timeout_s=0"}, "connection.reply_timeout_s must be > 0");
+  expect_error("", {"connection.unreachable_limit_s=nan"}, "connection.unreachable_limit_s");
+  expect_error("", {"connection.retry_initial_s=20"}, "connection.retry_initial_s must be > 0 and <= connection.retry_max_s");
+  expect_error("", {"connection.timeout=3"}, "unknown key connection.timeout");
+}
+
+TEST(TrainConfig, ErrorsSayHowToFixThem) {
+  expect_error("[agent]\ngama = 0.9\n", {}, "agent print-config");
+  expect_error("", {"train.total_steps=ten"}, "(environment steps to train for");
+  expect_error("", {"train.total_steps=0"}, "fix the file or the --set override");
+}
+
+TEST(TrainConfig, ResumeIsExactByDefault) {
+  EXPECT_TRUE(default_config("pasac_pidlag").train.checkpoint_buffer);
+  EXPECT_TRUE(load_config(std::string(LC_CONFIGS_DIR) + "/pasac.toml", {}).train.checkpoint_buffer);
 }
 
 TEST(TrainConfig, MissingFileIsNamed) {
@@ -79,6 +94,7 @@ TEST(TrainConfig, MissingFileIsNamed) {
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/x.toml"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("not found"), std::string::npos);
   }
 }
 

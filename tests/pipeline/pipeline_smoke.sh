@@ -5,7 +5,7 @@
 set -euo pipefail
 build_dir="$1"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-export LC_BUILD_DIR="$build_dir"
+export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
