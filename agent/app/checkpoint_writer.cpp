@@ -35,6 +35,11 @@ void CheckpointWriter::wait_idle() {
   cv_.wait(lock, [&] { return !busy_; });
 }
 
+std::string CheckpointWriter::take_spare() {
+  std::lock_guard lock(mu_);
+  return std::move(spare_);
+}
+
 void CheckpointWriter::run() {
   while (true) {
     std::vector<CheckpointFile> job;
@@ -57,11 +62,15 @@ void CheckpointWriter::run() {
       }
     }
     result.write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::string spare;
+    for (auto& f : job)
+      if (f.payload.capacity() > spare.capacity()) spare = std::move(f.payload);
     job.clear();
     if (on_done_) on_done_(result);
     {
       std::lock_guard lock(mu_);
       busy_ = false;
+      spare_ = std::move(spare);
     }
     cv_.notify_all();
   }

@@ -38,6 +38,9 @@ class CheckpointWriter {
   double submit(std::vector<CheckpointFile> files);
   // Blocks until no job is queued or in progress.
   void wait_idle();
+  // The largest payload of the last finished job, emptied but with its storage, to serialise the next
+  // checkpoint into (empty before the first job).
+  std::string take_spare();
 
  private:
   void run();
@@ -46,6 +49,7 @@ class CheckpointWriter {
   std::mutex mu_;
   std::condition_variable cv_;
   std::vector<CheckpointFile> job_;  // queued job (empty: none)
+  std::string spare_;                // storage of a written payload, for reuse
   bool busy_ = false;                // a job is queued or being written
   bool quit_ = false;                // the thread should end
   std::thread thread_;

@@ -482,6 +482,13 @@ class Trainer {
   }
 
   // --- logging and checkpoints -------------------------------------------------------------------
+  template <class F>
+  static double seconds_waiting(F&& f) {
+    const auto t = Clock::now();
+    f();
+    return seconds_since(t);
+  }
+
   static double seconds_since(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
   }
@@ -525,12 +532,16 @@ class Trainer {
 
   // Serialises the agent (training pauses for this alone) and hands the files to the background writer.
   void save_checkpoint(bool periodic) {
+    // The previous write must be done before its storage is reused (it usually is, long since).
+    const double waited_s = seconds_waiting([&] { writer_->wait_idle(); });
+    std::string storage = writer_->take_spare();
     const auto start = Clock::now();
     std::vector<CheckpointFile> files;
     {
       std::lock_guard agent_lock(agent_mu_);
       drain_pending();
-      files.push_back({(run_dir_ / kLatestCheckpoint).string(), agent_->checkpoint_payload(config_.train.checkpoint_buffer)});
+      files.push_back({(run_dir_ / kLatestCheckpoint).string(),
+                       agent_->checkpoint_payload(config_.train.checkpoint_buffer, std::move(storage))});
       if (periodic) {
         char name[64];
         std::snprintf(name, sizeof(name), "checkpoints/step_%09llu.ckpt", static_cast<unsigned long long>(env_steps_));
@@ -539,7 +550,7 @@ class Trainer {
     }
     const double serialise_s = seconds_since(start);
     const std::size_t bytes = files.front().payload.size();
-    const double waited_s = writer_->submit(std::move(files));
+    writer_->submit(std::move(files));
     const double pause_s = serialise_s + waited_s;
     longest_checkpoint_pause_s_ = std::max(longest_checkpoint_pause_s_, pause_s);
     last_checkpoint_step_ = env_steps_;

@@ -24,6 +24,9 @@ std::uint64_t fnv1a64(const void* data, std::size_t n);
 // Appends values to a byte string.
 class BinaryWriter {
  public:
+  BinaryWriter() = default;
+  // Writes into reuse's storage (cleared; its capacity is kept, so a large payload needs no new pages).
+  explicit BinaryWriter(std::string reuse) : bytes_(std::move(reuse)) { bytes_.clear(); }
   // Appends the raw bytes of a trivially copyable value.
   template <class T>
   void put(const T& value) {

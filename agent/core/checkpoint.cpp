@@ -230,8 +230,8 @@ void PasacAgent::save_checkpoint(const std::string& path, bool include_buffer) c
   write_checkpoint_file(path, checkpoint_payload(include_buffer));
 }
 
-std::string PasacAgent::checkpoint_payload(bool include_buffer) const {
-  BinaryWriter w;
+std::string PasacAgent::checkpoint_payload(bool include_buffer, std::string reuse) const {
+  BinaryWriter w(std::move(reuse));
   write_state(w, include_buffer);
   return w.take_bytes();
 }

@@ -66,7 +66,8 @@ class PasacAgent {
   // Writes a checkpoint (format in README) atomically; the replay buffer too if include_buffer.
   void save_checkpoint(const std::string& path, bool include_buffer) const;
   // The payload save_checkpoint would write (serialised in memory; the slow part, writing, can run elsewhere).
-  std::string checkpoint_payload(bool include_buffer) const;
+  // reuse: a spent payload whose storage is written over (no page faults for a large buffer).
+  std::string checkpoint_payload(bool include_buffer, std::string reuse = {}) const;
   // Writes a payload of checkpoint_payload() as a checkpoint file, atomically (tmp, fsync, rename).
   static void write_checkpoint_file(const std::string& path, const std::string& payload);
   // Builds an agent from a checkpoint (its own config); throws CheckpointError saying why a file is refused.
