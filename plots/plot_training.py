@@ -46,7 +46,8 @@ def main():
         label, _, run_dir = spec.partition("=")
         if not run_dir:
             raise SystemExit(f"--run expects LABEL=RUN_DIR, got {spec!r}")
-        eps = read_csv(os.path.join(run_dir, "episodes.csv"))
+        # Episodes a bridge failure cut short (interrupted = 1) ended neither normally nor in a collision.
+        eps = [e for e in read_csv(os.path.join(run_dir, "episodes.csv")) if e.get("interrupted", "0") != "1"]
         if not eps:
             raise SystemExit(f"{run_dir}/episodes.csv has no episodes")
         x = [int(e["global_step"]) for e in eps]
