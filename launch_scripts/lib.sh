@@ -16,13 +16,44 @@ lc_port_in_use() {
   [ -n "$(ss -ltnH "sport = :$1" 2>/dev/null)" ]
 }
 
+# lc_port_served PORT: true when something listens on TCP PORT or holds a connection accepted on it (SUMO
+# stops listening once its TraCI client is connected).
+lc_port_served() {
+  lc_port_in_use "$1" || [ -n "$(ss -tnH state established "sport = :$1" 2>/dev/null)" ]
+}
+
+# lc_valid_port VALUE: true when VALUE is a TCP port number 1..65535.
+lc_valid_port() {
+  [[ "$1" =~ ^[0-9]{1,5}$ ]] && [ "$((10#$1))" -ge 1 ] && [ "$((10#$1))" -le 65535 ]
+}
+
+# lc_port_user PORT: prints who listens on PORT ("\"name\",pid=N,fd=M"), or "another process".
+lc_port_user() {
+  local who
+  who="$(ss -ltnpH "sport = :$1" 2>/dev/null | grep -o 'users:(([^)]*' | head -1 | sed 's/users:((//')"
+  echo "${who:-another process}"
+}
+
 # lc_require_free_port PORT WHAT: exits with a clear message when PORT is already in use.
 lc_require_free_port() {
   if lc_port_in_use "$1"; then
-    local who
-    who="$(ss -ltnpH "sport = :$1" 2>/dev/null | grep -o 'users:(([^)]*' | head -1 | sed 's/users:((//')"
-    lc_die "port $1 (for $2) is already in use${who:+ by $who}; choose another one (see --help)"
+    lc_die "port $1 (for $2) is already in use by $(lc_port_user "$1"); choose another one (see --help) or stop that process"
   fi
+}
+
+# lc_require_value OPTION ARGS...: exits with a clear message when OPTION has no value after it.
+lc_require_value() {
+  [ $# -ge 2 ] && [ -n "$2" ] || lc_die "$1 needs a value (see --help)"
+}
+
+# lc_require_sumo BINARY: exits with a clear message when sumo / sumo-gui is not installed.
+lc_require_sumo() {
+  command -v "$1" >/dev/null || lc_die "$1 not found: install SUMO with launch_scripts/install_deps.sh (Debian package sumo)"
+}
+
+# lc_require_file FILE WHAT: exits with a clear message when FILE does not exist.
+lc_require_file() {
+  [ -f "$1" ] || lc_die "$2 $1 not found: give an existing file (see --help)"
 }
 
 # lc_wait_listening PORT PID TIMEOUT_S WHAT [LOG]: waits until PORT listens; exits (showing the end of LOG)
@@ -40,12 +71,12 @@ lc_wait_listening() {
   done
 }
 
-# lc_stop_pid PID: SIGTERM, up to 3 s grace, then SIGKILL.
+# lc_stop_pid PID [GRACE_S]: SIGTERM, up to GRACE_S (default 3) s grace, then SIGKILL.
 lc_stop_pid() {
-  local pid="$1" i
-  kill -0 "$pid" 2>/dev/null || return 0
+  local pid="$1" grace="${2:-3}" i
+  kill -0 "$pid" 2>/dev/null || { wait "$pid" 2>/dev/null || true; return 0; }
   kill -TERM "$pid" 2>/dev/null || true
-  for i in $(seq 30); do
+  for ((i = 0; i < grace * 10; i++)); do
     kill -0 "$pid" 2>/dev/null || { wait "$pid" 2>/dev/null || true; return 0; }
     sleep 0.1
   done
@@ -53,11 +84,16 @@ lc_stop_pid() {
   wait "$pid" 2>/dev/null || true
 }
 
-# lc_cleanup: stops every started process, last first (installed as the exit trap).
+# lc_cleanup: stops every started process (installed as the exit trap): SIGTERM to all, last started
+# first, so that supervisors stop together instead of restarting what another one stopped; then waits
+# for each (5 s grace, enough for a supervisor to stop its own child) and kills what is left.
 lc_cleanup() {
   local i
   for ((i = ${#lc_started_pids[@]} - 1; i >= 0; i--)); do
-    lc_stop_pid "${lc_started_pids[$i]}"
+    kill -TERM "${lc_started_pids[$i]}" 2>/dev/null || true
+  done
+  for ((i = ${#lc_started_pids[@]} - 1; i >= 0; i--)); do
+    lc_stop_pid "${lc_started_pids[$i]}" 5
   done
   lc_started_pids=()
 }

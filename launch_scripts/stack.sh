@@ -1,27 +1,81 @@
 # Starting SUMO + traci_bridge pairs from a launch script (source it after lib.sh; needs bash).
+#
+# Supervision (on unless LC_SUPERVISE=0): SUMO and the bridge each run under launch_scripts/supervise.sh,
+# which restarts a process that dies with the same command, so on the same port (the agent keeps its
+# --bridge address; the bridge reconnects to a restarted SUMO on the next reset). Their lines go to the
+# console and LOGDIR/supervisor.log; the running pids are in LOGDIR/sumo.pid and LOGDIR/bridge.pid.
+# Environment:
+#   LC_SUPERVISE=0                          start SUMO and the bridge without supervisors
+#   LC_SUPERVISE_MAX_RESTARTS_PER_MIN=6     a process that needs more restarts within 60 s is given up
+#   LC_SUMO_RECONNECT_TIMEOUT_S=60          how long the bridge's next reset waits for a restarted SUMO
 
 # lc_start_stack LOGDIR GUI BRIDGE_ARGS_NAME SUMO_ARGS_NAME: starts sumo (sumo-gui when GUI=1) on a free
 # TraCI port and a bridge on a free port, waits for both to listen, and sets lc_stack_bridge_port.
 # BRIDGE_ARGS_NAME / SUMO_ARGS_NAME name arrays of extra arguments. Both processes are stopped on exit.
+# Checks first (SUMO installed, scenario present, bridge built, settings valid) and exits with one line
+# naming the problem before anything is started.
 lc_start_stack() {
   local logs="$1" gui="$2"
   local -n extra_bridge_args="$3"
   local -n extra_sumo_args="$4"
-  local sumo_port bridge_port sumo_binary=sumo gui_args=()
+  local sumo_port bridge_port sumo_binary=sumo gui_args=() sumo_pid bridge_pid
+  local sumocfg="$lc_root/sumo_net/lane_change.sumocfg"
+  local bridge_bin
+  local supervise="${LC_SUPERVISE:-1}"
+  local max_restarts="${LC_SUPERVISE_MAX_RESTARTS_PER_MIN:-6}"
+  local reconnect_s="${LC_SUMO_RECONNECT_TIMEOUT_S:-60}"
+  bridge_bin="$(lc_build_dir)/bin/traci_bridge"
+  if [ "$gui" = 1 ]; then
+    lc_require_display
+    sumo_binary=sumo-gui
+    gui_args=(--start true --quit-on-end true)
+  fi
+  lc_require_sumo "$sumo_binary"
+  lc_require_file "$sumocfg" "scenario config"
+  [ -x "$bridge_bin" ] || lc_die "traci_bridge is not built ($bridge_bin missing): run launch_scripts/build.sh"
+  local check
+  if ! check="$("$bridge_bin" "${extra_bridge_args[@]}" --check-args 2>&1 >/dev/null)"; then
+    lc_die "bad traci_bridge argument: $(echo "$check" | head -1) (see $bridge_bin --help)"
+  fi
+  case "$supervise" in 0|1) ;; *) lc_die "LC_SUPERVISE must be 0 or 1, got '$supervise'" ;; esac
+  [[ "$max_restarts" =~ ^[1-9][0-9]*$ ]] ||
+    lc_die "LC_SUPERVISE_MAX_RESTARTS_PER_MIN must be a whole number >= 1, got '$max_restarts'"
+  [[ "$reconnect_s" =~ ^[0-9]+(\.[0-9]+)?$ ]] ||
+    lc_die "LC_SUMO_RECONNECT_TIMEOUT_S must be a number of seconds, got '$reconnect_s'"
   mkdir -p "$logs"
   sumo_port="$(lc_free_port)"
-  if [ "$gui" = 1 ]; then sumo_binary=sumo-gui; gui_args=(--start true --quit-on-end true); fi
-  lc_start "$logs/sumo.log" "$sumo_binary" -c "$lc_root/sumo_net/lane_change.sumocfg" --remote-port "$sumo_port" \
-    "${gui_args[@]}" "${extra_sumo_args[@]}"
-  local sumo_pid=$lc_last_pid
-  lc_wait_listening "$sumo_port" "$sumo_pid" 30 "$sumo_binary"
+  local sumo_cmd=("$sumo_binary" -c "$sumocfg" --remote-port "$sumo_port" "${gui_args[@]}" "${extra_sumo_args[@]}")
+  if [ "$supervise" = 1 ]; then
+    : >"$logs/sumo.log"
+    lc_start "" "$lc_root/launch_scripts/supervise.sh" --name "$sumo_binary" --port "$sumo_port" \
+      --log "$logs/sumo.log" --supervisor-log "$logs/supervisor.log" --pid-file "$logs/sumo.pid" \
+      --max-restarts-per-min "$max_restarts" -- "${sumo_cmd[@]}"
+  else
+    lc_start "$logs/sumo.log" "${sumo_cmd[@]}"
+    echo "$lc_last_pid" >"$logs/sumo.pid"
+  fi
+  sumo_pid=$lc_last_pid
+  lc_wait_listening "$sumo_port" "$sumo_pid" 30 "$sumo_binary" "$logs/sumo.log"
   bridge_port="$(lc_free_port)"
   while [ "$bridge_port" = "$sumo_port" ]; do bridge_port="$(lc_free_port)"; done
-  lc_start "$logs/bridge.log" "$(lc_build_dir)/bin/traci_bridge" --sumo-port "$sumo_port" --port "$bridge_port" \
-    --work-dir "$logs/bridge_work" "${extra_bridge_args[@]}"
-  local bridge_pid=$lc_last_pid
-  lc_wait_listening "$bridge_port" "$bridge_pid" 60 traci_bridge
-  lc_log "$sumo_binary (pid $sumo_pid, TraCI port $sumo_port) + traci_bridge (pid $bridge_pid, port $bridge_port); logs in $logs"
+  local bridge_cmd=("$bridge_bin" --sumo-port "$sumo_port" --port "$bridge_port" --work-dir "$logs/bridge_work"
+    --sumo-log "$logs/sumo.log" --sumo-reconnect-timeout-s "$reconnect_s" "${extra_bridge_args[@]}")
+  if [ "$supervise" = 1 ]; then
+    : >"$logs/bridge.log"
+    lc_start "" "$lc_root/launch_scripts/supervise.sh" --name traci_bridge --port "$bridge_port" \
+      --log "$logs/bridge.log" --supervisor-log "$logs/supervisor.log" --pid-file "$logs/bridge.pid" \
+      --max-restarts-per-min "$max_restarts" -- "${bridge_cmd[@]}"
+  else
+    lc_start "$logs/bridge.log" "${bridge_cmd[@]}"
+    echo "$lc_last_pid" >"$logs/bridge.pid"
+  fi
+  bridge_pid=$lc_last_pid
+  lc_wait_listening "$bridge_port" "$bridge_pid" 60 traci_bridge "$logs/bridge.log"
+  if [ "$supervise" = 1 ]; then
+    lc_log "$sumo_binary (TraCI port $sumo_port) + traci_bridge (port $bridge_port), supervised (supervisor pids $sumo_pid, $bridge_pid; $logs/supervisor.log); logs in $logs"
+  else
+    lc_log "$sumo_binary (pid $sumo_pid, TraCI port $sumo_port) + traci_bridge (pid $bridge_pid, port $bridge_port); logs in $logs"
+  fi
   lc_stack_bridge_port="$bridge_port"
 }
 

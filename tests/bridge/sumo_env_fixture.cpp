@@ -23,6 +23,7 @@ void SumoEnvTest::start(bool sublane, const std::vector<std::string>& extra_sumo
   config.work_dir = work_dir;
   config.sublane = sublane;
   config.connect_retries = 5;
+  config.reconnect_timeout_s = 1.0;  // a reset after SUMO died waits this long for it to come back, s
   config.extra_sumo_args = extra_sumo_args;
   env = std::make_unique<SumoEnvironment>(config);
   env->connect();

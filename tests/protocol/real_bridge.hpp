@@ -28,7 +28,7 @@ class RealBridge : public ::testing::Test {
     bridge_ = std::make_unique<test::ChildProcess>(
         std::vector<std::string>{std::string(LC_BIN_DIR) + "/traci_bridge", "--sumo-port",
                                  std::to_string(sumo_->port), "--port", std::to_string(bridge_port_), "--work-dir",
-                                 (dir_ / "work").string()},
+                                 (dir_ / "work").string(), "--sumo-reconnect-timeout-s", "1"},
         (dir_ / "bridge.log").string());
     ASSERT_TRUE(bridge_->wait_listening(bridge_port_, 30.0)) << "traci_bridge did not listen; see " << dir_;
   }

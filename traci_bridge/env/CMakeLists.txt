@@ -4,12 +4,14 @@ add_library(bridge_env_logic STATIC
   ttc.cpp
   observation.cpp
   episode_layout.cpp
-  episode_rules.cpp)
+  episode_rules.cpp
+  reset_validation.cpp)
 target_include_directories(bridge_env_logic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bridge_env_logic PUBLIC bridge_interface PRIVATE project_warnings)
 
 add_library(bridge_env STATIC
   sumo_environment.cpp
+  traci_connection.cpp
   traci_reader.cpp)
 target_include_directories(bridge_env PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bridge_env PUBLIC bridge_interface bridge_env_logic libtraci::libtraci spdlog::spdlog

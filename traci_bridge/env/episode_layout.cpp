@@ -38,7 +38,34 @@ std::string format_m(double value) {
   return buf;
 }
 
+// Allowed front positions: a bumper-to-bumper gap of at least buffer_m to the ego, behind or ahead.
+std::vector<Segment> free_segments(const LayoutConfig& config) {
+  const double len = config.vehicle_length_m;
+  std::vector<Segment> segments;
+  const double behind_hi = config.ego_start_pos_m - len - config.buffer_m;  // other front <= ego rear - buffer
+  const double ahead_lo = config.ego_start_pos_m + config.buffer_m + len;   // other rear >= ego front + buffer
+  const double road_hi = config.road_length_m - 1.0;                        // keep clear of the road's end
+  if (behind_hi >= len) segments.push_back({len, behind_hi});
+  if (road_hi >= ahead_lo) segments.push_back({ahead_lo, road_hi});
+  return segments;
+}
+
 }  // namespace
+
+double free_road_length_m(const LayoutConfig& config) {
+  double available_m = 0.0;
+  for (const auto& s : free_segments(config)) available_m += s.hi_m - s.lo_m;
+  return available_m;
+}
+
+int max_vehicles_per_lane(const LayoutConfig& config) {
+  // n vehicles fit when available / n >= min_spacing (the placement's rule below).
+  const double available_m = free_road_length_m(config);
+  int n = static_cast<int>(std::floor(available_m / config.min_spacing_m));
+  while (n > 0 && available_m / n < config.min_spacing_m) --n;
+  while (available_m / (n + 1) >= config.min_spacing_m) ++n;
+  return n;
+}
 
 int traffic_count(const ResetParams& params, const LayoutConfig& config) {
   if (!std::isfinite(params.density_veh_per_km) || params.density_veh_per_km < 0.0)
@@ -66,16 +93,8 @@ EpisodeLayout make_episode_layout(const ResetParams& params, const LayoutConfig&
     }
   }
 
-  // Allowed front positions: a bumper-to-bumper gap of at least buffer_m to the ego, behind or ahead.
-  const double len = config.vehicle_length_m;
-  std::vector<Segment> segments;
-  const double behind_hi = layout.ego_pos_m - len - config.buffer_m;  // other front <= ego rear - buffer
-  const double ahead_lo = layout.ego_pos_m + config.buffer_m + len;   // other rear >= ego front + buffer
-  const double road_hi = config.road_length_m - 1.0;                  // keep clear of the road's end
-  if (behind_hi >= len) segments.push_back({len, behind_hi});
-  if (road_hi >= ahead_lo) segments.push_back({ahead_lo, road_hi});
-  double available_m = 0.0;
-  for (const auto& s : segments) available_m += s.hi_m - s.lo_m;
+  const std::vector<Segment> segments = free_segments(config);
+  const double available_m = free_road_length_m(config);
 
   for (int lane = 0; lane < config.lanes; ++lane) {
     const int n = per_lane[lane];
@@ -124,9 +143,10 @@ std::string route_file_xml(const EpisodeLayout& layout, const LayoutConfig& conf
         << v.lane << "\" departPos=\"" << format_m(v.pos_m) << "\" departSpeed=\"" << speed
         << "\" insertionChecks=\"none\"/>\n";
   }
-  if (layout.inflow_per_s_per_lane > 0.0) {
-    char prob[32];
-    std::snprintf(prob, sizeof prob, "%.6f", layout.inflow_per_s_per_lane);
+  char prob[32];
+  std::snprintf(prob, sizeof prob, "%.6f", layout.inflow_per_s_per_lane);
+  // SUMO quits on a flow probability of 0 ("Invalid repetition probability"): a rate that rounds to 0 has no flow.
+  if (layout.inflow_per_s_per_lane > 0.0 && std::string(prob) != "0.000000") {
     for (int lane = 0; lane < config.lanes; ++lane) {
       out << "    <flow id=\"inflow_" << lane << "\" type=\"traffic\" route=\"main\" begin=\""
           << format_m(config.flow_begin_s) << "\" end=\"1000000\" probability=\"" << prob

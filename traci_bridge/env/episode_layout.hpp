@@ -36,10 +36,16 @@ struct EpisodeLayout {
   int ego_lane = 0;                     // ego lane at reset
   double ego_pos_m = 0.0;               // ego front bumper at reset, m
   std::vector<PlacedVehicle> traffic;   // placed traffic, sorted by lane then position
-  double inflow_per_s_per_lane = 0.0;   // probability per second that a vehicle enters each lane
+  double inflow_per_s_per_lane = 0.0;   // probability per second that a vehicle enters each lane (written
+                                        // with 6 decimals; one that rounds to 0 writes no flow)
   std::int64_t sumo_seed = 0;           // SUMO --seed (0 .. 2^31-2)
 };
 
+// Length of one lane's road where placed traffic may stand at reset (the road minus the ego's buffer
+// zone and the ends), m.
+double free_road_length_m(const LayoutConfig& config);
+// Most vehicles one lane holds at reset (min_spacing_m apart on the free road).
+int max_vehicles_per_lane(const LayoutConfig& config);
 // Number of traffic vehicles on the road at reset: round(density * length_km) per lane, or in all if
 // !density_per_lane. Throws EnvError("bad_request") for a non-finite or negative density.
 int traffic_count(const ResetParams& params, const LayoutConfig& config);

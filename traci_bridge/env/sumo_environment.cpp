@@ -12,7 +12,9 @@
 
 #include "episode_rules.hpp"
 #include "observation.hpp"
+#include "reset_validation.hpp"
 #include "reward.hpp"
+#include "traci_connection.hpp"
 #include "traci_reader.hpp"
 #include "ttc.hpp"
 
@@ -26,24 +28,39 @@ constexpr int kAgentLaneChangeMode = 0;            // no lane changes of SUMO's 
 constexpr double kLaneChangeDurationS = 1.0;       // how long a commanded lane change request stays active, s
 constexpr double kSublaneResolutionM = 0.8;        // --lateral-resolution in sublane mode, m
 
-// Runs one libtraci call; any failure (TraCIException, a dead SUMO's tcpip error) becomes sumo_error.
+// Runs one libtraci call; any failure becomes sumo_error and is recorded on the connection: a
+// TraCIException is SUMO answering with an error (the connection is probed before the next reset), any
+// other exception (tcpip socket errors, FatalTraCIError) a lost connection (reconnected on the next reset).
 template <class F>
-auto traci_call(const std::string& what, F&& f) -> decltype(f()) {
+auto traci_call(TraciConnection& conn, const std::string& what, F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const EnvError&) {
     throw;
+  } catch (const libsumo::TraCIException& e) {
+    conn.mark_failed(false);
+    throw EnvError("sumo_error", what + ": SUMO answered: " + e.what());
   } catch (const std::exception& e) {
-    throw EnvError("sumo_error", what + ": " + e.what());
+    conn.mark_failed(true);
+    throw EnvError("sumo_error", what + ": " + e.what() + "; " + conn.lost_hint());
   }
+}
+
+TraciConnectionConfig connection_config(const SumoEnvConfig& c) {
+  TraciConnectionConfig t;
+  t.host = c.sumo_host;
+  t.port = c.sumo_port;
+  t.reconnect_timeout_s = c.reconnect_timeout_s;
+  t.sumo_log_path = c.sumo_log_path;
+  return t;
 }
 
 }  // namespace
 
 struct SumoEnvironment::Impl {
   SumoEnvConfig config;              // as given
-  bool connected = false;            // a TraCI connection is open
-  std::string sumo_version;          // as SUMO reported it on connect
+  std::unique_ptr<TraciConnection> conn;  // the libtraci connection (reconnected after SUMO was lost)
+  std::string sumo_version;          // as SUMO reported it on the first connect
   bool active = false;               // an episode is running (reset done, not ended)
   ResetParams params;                // the running episode's parameters
   double episode_start_s = 0.0;      // sim time of the reset observation, s
@@ -67,6 +84,8 @@ SumoEnvironment::SumoEnvironment(SumoEnvConfig config) : impl_(std::make_unique<
   if (c.work_dir.empty()) c.work_dir = (std::filesystem::temp_directory_path() / "lc_bridge").string();
   c.work_dir = std::filesystem::absolute(c.work_dir).string();
   if (!c.sumocfg_path.empty()) c.sumocfg_path = std::filesystem::absolute(c.sumocfg_path).string();
+  if (!c.sumo_log_path.empty()) c.sumo_log_path = std::filesystem::absolute(c.sumo_log_path).string();
+  impl_->conn = std::make_unique<TraciConnection>(connection_config(c));
 }
 
 SumoEnvironment::~SumoEnvironment() {
@@ -78,33 +97,21 @@ SumoEnvironment::~SumoEnvironment() {
 
 void SumoEnvironment::connect() {
   std::signal(SIGPIPE, SIG_IGN);
-  auto& c = impl_->config;
-  const std::string where = c.sumo_host + ":" + std::to_string(c.sumo_port);
-  try {
-    libtraci::Simulation::init(c.sumo_port, c.connect_retries, c.sumo_host);
-    impl_->sumo_version = libtraci::Simulation::getVersion().second;
-  } catch (const std::exception& e) {
-    throw EnvError("sumo_error", "cannot connect to SUMO at " + where + " (" + std::to_string(c.connect_retries) +
-                                     " attempts): " + e.what());
-  }
-  impl_->connected = true;
-  spdlog::info("connected to {} at {}", impl_->sumo_version, where);
+  impl_->conn->connect(impl_->config.connect_retries);
+  impl_->sumo_version = impl_->conn->sumo_version();
+  spdlog::info("connected to {} at {}", impl_->sumo_version, impl_->conn->where());
 }
 
 void SumoEnvironment::close() {
   impl_->active = false;
-  if (!impl_->connected) return;
-  impl_->connected = false;
-  try {
-    libtraci::Simulation::close();
-  } catch (const std::exception& e) {
-    spdlog::warn("closing the TraCI connection: {}", e.what());
-  }
+  impl_->conn->close();
 }
+
+void SumoEnvironment::request_stop() { impl_->conn->request_stop(); }
 
 EnvSpec SumoEnvironment::spec() const {
   EnvSpec s;
-  s.sumo_version = impl_->sumo_version;
+  s.sumo_version = impl_->sumo_version.empty() ? impl_->conn->sumo_version() : impl_->sumo_version;
   s.bridge_version = kBridgeVersion;
   s.sublane = impl_->config.sublane;
   s.road_length_m = impl_->config.layout.road_length_m;
@@ -118,12 +125,11 @@ EnvSpec SumoEnvironment::spec() const {
 StepResult SumoEnvironment::reset(const ResetParams& params) {
   Impl& m = *impl_;
   m.active = false;
+  // Everything SUMO could not serve is refused before SUMO sees it.
+  validate_reset_params(params, m.config.layout);
+  const EpisodeLayout layout = make_episode_layout(params, m.config.layout);
   if (m.config.sumocfg_path.empty() || !std::filesystem::is_regular_file(m.config.sumocfg_path))
     throw EnvError("sumo_error", "reset: scenario file '" + m.config.sumocfg_path + "' does not exist");
-  if (!m.connected) throw EnvError("sumo_error", "reset: not connected to SUMO (call connect first)");
-  if (!std::isfinite(params.time_limit_s) || params.time_limit_s <= 0.0)
-    throw EnvError("bad_request", "reset: time_limit_s must be a finite number > 0");
-  const EpisodeLayout layout = make_episode_layout(params, m.config.layout);
   // SUMO's driver gets the traffic's models; the agent's ego needs SL2015 once sublanes are on.
   const std::string ego_type = params.ego_driver == EgoDriver::kSumo ? "ego_sumo"
                                : m.config.sublane                     ? "ego_sublane"
@@ -148,20 +154,23 @@ StepResult SumoEnvironment::reset(const ResetParams& params) {
   }
   args.insert(args.end(), m.config.extra_sumo_args.begin(), m.config.extra_sumo_args.end());
 
-  traci_call("reset: loading " + m.config.sumocfg_path + " with " + route_path,
+  // A lost or suspect connection (after any sumo_error) is checked, and reconnected if SUMO is gone.
+  m.conn->ensure();
+  TraciConnection& conn = *m.conn;
+  traci_call(conn, "reset: loading " + m.config.sumocfg_path + " with " + route_path,
              [&] { libtraci::Simulation::load(args); });
-  // Vehicles departing at 0 enter the network during the first step.
-  traci_call("reset: SUMO failed on the first step after loading " + m.config.sumocfg_path + " with " + route_path +
-                 " (SUMO's own output says why; it quits on a bad scenario or argument)",
+  // Vehicles departing at 0 enter the network during the first step. SUMO acknowledges a load before
+  // reading the files, so a scenario or argument it rejects shows here (it prints why and quits).
+  traci_call(conn, "reset: the first step after loading " + m.config.sumocfg_path + " with " + route_path + " failed",
              [] { libtraci::Simulation::step(); });
-  traci_call("reset: the ego was not inserted; setting it up", [&] {
+  traci_call(conn, "reset: the ego was not inserted; setting it up", [&] {
     if (params.ego_driver == EgoDriver::kAgent) {
       libtraci::Vehicle::setSpeedMode(kEgoId, kAgentSpeedMode);
       libtraci::Vehicle::setLaneChangeMode(kEgoId, kAgentLaneChangeMode);
     }
     subscribe_episode(kEgoId, m.config.missing_gap_m, m.config.context_range_m);
   });
-  m.last = traci_call("reset: reading the subscriptions", [] { return read_subscriptions(kEgoId); });
+  m.last = traci_call(conn, "reset: reading the subscriptions", [] { return read_subscriptions(kEgoId); });
   if (!m.last.ego_present) throw EnvError("sumo_error", "reset: the ego is not in the simulation after insertion");
 
   m.params = params;
@@ -194,15 +203,15 @@ StepResult SumoEnvironment::step(const Action& action) {
   m.active = false;  // stays false if SUMO fails below
   if (agent) {
     const double accel = clip_accel(action.accel_mps2);
-    traci_call("step: commanding the ego's speed", [&] {
+    traci_call(*m.conn, "step: commanding the ego's speed", [&] {
       libtraci::Vehicle::setSpeed(kEgoId, commanded_speed(m.last.ego.speed_mps, accel));
       if (lane_change == kChangeLane) {
         libtraci::Vehicle::changeLane(kEgoId, target_lane(lane_before, m.config.layout.lanes), kLaneChangeDurationS);
       }
     });
   }
-  traci_call("step: simulation step", [] { libtraci::Simulation::step(); });
-  m.last = traci_call("step: reading the subscriptions", [] { return read_subscriptions(kEgoId); });
+  traci_call(*m.conn, "step: simulation step", [] { libtraci::Simulation::step(); });
+  m.last = traci_call(*m.conn, "step: reading the subscriptions", [] { return read_subscriptions(kEgoId); });
   if (!m.last.ego_present)
     throw EnvError("sumo_error", "step: the ego left the simulation at t=" + std::to_string(m.last.sim_time_s) + " s");
   ++m.episode_step;

@@ -18,7 +18,9 @@ struct SumoEnvConfig {
   std::string work_dir;                 // where per-episode route files go (created if missing)
   bool sublane = false;                 // true: --lateral-resolution 0.8 on every load
   double missing_gap_m = 200.0;         // gap of an absent vehicle (or one beyond it), m
-  int connect_retries = 30;             // libtraci connection attempts (1 s apart) before giving up
+  int connect_retries = 30;             // connect(): further attempts (1 s apart) before giving up
+  double reconnect_timeout_s = 60.0;    // a reset after SUMO's connection was lost waits this long for it, s
+  std::string sumo_log_path;            // SUMO's own log (read for its "Error:" lines, named in errors; "" unknown)
   LayoutConfig layout;                  // road geometry and episode start rules
   double road_end_margin_m = 10.0;      // episode truncated once the ego's front is this close to the end, m
   double context_range_m = 230.0;       // radius of the context subscription (> missing_gap_m + lengths), m
@@ -26,6 +28,9 @@ struct SumoEnvConfig {
 };
 
 // The environment of SPEC section 3 over one SUMO process. Not thread-safe; one client at a time.
+// Reset parameters are validated before SUMO sees them (bad_request). After any sumo_error the
+// connection is checked on the next reset and, if SUMO is gone, reconnected on the same port (waiting up
+// to reconnect_timeout_s for a supervisor to restart SUMO).
 class SumoEnvironment final : public Environment {
  public:
   // Stores the config; does not connect yet.
@@ -35,6 +40,8 @@ class SumoEnvironment final : public Environment {
   void connect();
   // Closes the TraCI connection (SUMO then ends its run and exits).
   void close();
+  // Makes a reset that is waiting for SUMO to come back give up (sumo_error); safe from any thread.
+  void request_stop();
   EnvSpec spec() const override;
   StepResult reset(const ResetParams& params) override;
   StepResult step(const Action& action) override;

@@ -115,14 +115,9 @@ class ClientConnection : public std::enable_shared_from_this<ClientConnection> {
 
   void on_header(const error_code& ec) {
     if (ec) return finish(ec == asio::error::eof ? "disconnected" : "connection lost: " + ec.message());
-    const std::uint32_t n = decode_frame_header(header_.data());
-    if (const auto code = frame_length_error(n)) {
-      const std::string message =
-          n == 0 ? "frame declares a payload of 0 bytes (payloads are 1 to 1048576 bytes); closing"
-                 : "frame declares a payload of " + std::to_string(n) +
-                       " bytes, over the limit of 1048576; closing";
-      return send(Reply{error_reply_text(*code, message), true, true});
-    }
+    const CheckedFrameHeader checked = check_frame_header(header_.data());
+    if (checked.error_code) return send(Reply{error_reply_text(*checked.error_code, checked.error_message), true, true});
+    const std::uint32_t n = checked.payload_bytes;
     payload_.resize(n);
     asio::async_read(*socket_, asio::buffer(payload_.data(), n),
                      [self = shared_from_this()](const error_code& read_ec, std::size_t) { self->on_payload(read_ec); });

@@ -1,11 +1,15 @@
 // traci_bridge: connects to a running SUMO over TraCI and serves the lane-change environment on a
-// TCP port (PROTOCOL.md). Stops cleanly on SIGINT/SIGTERM.
+// TCP port (PROTOCOL.md). Reconnects to SUMO on the next reset after SUMO died. Stops cleanly on
+// SIGINT/SIGTERM, also while a reset waits for SUMO to come back.
 #include <CLI/CLI.hpp>
+#include <pthread.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <thread>
 
 #include "bridge_server.hpp"
 #include "env/sumo_environment.hpp"
@@ -44,6 +48,13 @@ int main(int argc, char** argv) {
                  "TraCI connection attempts, 1 s apart, before giving up")
       ->capture_default_str()
       ->check(CLI::Range(1, 3600));
+  app.add_option("--sumo-reconnect-timeout-s", env_config.reconnect_timeout_s,
+                 "after SUMO's connection was lost, the next reset waits this long for SUMO to be back on "
+                 "--sumo-port, s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--sumo-log", env_config.sumo_log_path,
+                 "SUMO's own log file: its \"Error:\" lines go into sumo_error messages, and the file is named there");
   app.add_option("--idle-timeout-s", server_options.idle_timeout_s,
                  "drop a client that sends nothing for this long, s (0: never)")
       ->capture_default_str()
@@ -51,7 +62,10 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  bool check_args = false;
+  app.add_flag("--check-args", check_args, "check the options and exit (status 0 when they are valid)");
   CLI11_PARSE(app, argc, argv);
+  if (check_args) return 0;
 
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("[%H:%M:%S.%e] [traci_bridge] [%l] %v");
@@ -61,7 +75,27 @@ int main(int argc, char** argv) {
                           std::to_string(server_options.port);
   }
 
+  // SIGINT/SIGTERM are taken by a thread of their own (blocked everywhere else), so that they also stop
+  // a reset that is waiting for SUMO, which blocks the server's event loop.
+  static sigset_t stop_signals;  // static: the detached signal thread may outlive main()'s frame
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
   lc::SumoEnvironment env(env_config);
+  std::atomic<lc::BridgeServer*> running_server{nullptr};
+  std::thread([&env, &running_server] {
+    int signal_number = 0;
+    if (sigwait(&stop_signals, &signal_number) != 0) return;
+    spdlog::info("signal {} received: stopping", signal_number);
+    env.request_stop();
+    if (lc::BridgeServer* server = running_server.load()) {
+      server->stop();
+    } else {
+      std::_Exit(128 + signal_number);  // still connecting to SUMO: nothing to save
+    }
+  }).detach();
   try {
     spdlog::info("connecting to SUMO at {}:{}", env_config.sumo_host, env_config.sumo_port);
     env.connect();
@@ -75,20 +109,17 @@ int main(int argc, char** argv) {
   }
   try {
     lc::BridgeServer server(env, server_options);
-    boost::asio::signal_set signals(server.io(), SIGINT, SIGTERM);
-    signals.async_wait([&server](const boost::system::error_code& ec, int signal_number) {
-      if (ec) return;
-      spdlog::info("signal {} received: stopping", signal_number);
-      server.stop();
-    });
+    running_server = &server;
     const lc::EnvSpec spec = env.spec();
     spdlog::info("serving {} (sublane={}, sumocfg {}) on {}:{}", spec.sumo_version, spec.sublane,
                  env_config.sumocfg_path, server_options.bind_address, server.port());
     server.run();
+    running_server = nullptr;
     const auto stats = server.stats();
     spdlog::info("stopped: {} clients served, {} rejected busy, {} requests, {} error replies", stats.clients_served,
                  stats.clients_rejected, stats.requests, stats.error_replies);
   } catch (const std::exception& e) {
+    running_server = nullptr;
     spdlog::error("{}", e.what());
     env.close();
     return 1;

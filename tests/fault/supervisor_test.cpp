@@ -1,0 +1,165 @@
+// launch_scripts/supervise.sh through lc_start_stack (as train.sh starts it) and on its own: a killed
+// SUMO and a killed bridge are restarted on the same ports and the log says what died and how; restarts
+// are capped; a command that cannot start is not restarted; stopping the stack stops everything.
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <thread>
+
+#include "env_client.hpp"
+#include "fault_stack.hpp"
+
+namespace lc::test {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const std::string kScripts = std::string(LC_SOURCE_DIR) + "/launch_scripts";
+
+// Reads a pid file (0 if missing or empty).
+int read_pid(const std::filesystem::path& file) {
+  const std::string text = read_text(file);
+  return text.empty() ? 0 : std::atoi(text.c_str());
+}
+
+// Waits until pred() holds or timeout_s passes; returns pred().
+template <class P>
+bool eventually(P&& pred, double timeout_s) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  while (Clock::now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return pred();
+}
+
+bool alive(int pid) { return pid > 0 && ::kill(pid, 0) == 0; }
+
+// Waits for a child to exit on its own and returns its exit status (-1000 if it did not within timeout_s).
+int exit_status(ChildProcess& child, double timeout_s) {
+  if (!eventually([&] { return !child.running(); }, timeout_s)) return -1000;
+  return child.stop();
+}
+
+TEST(Supervisor, RestartsAKilledSumoAndAKilledBridgeOnTheSamePortsAndStopsEverythingOnSigterm) {
+  TestDir dir;
+  const auto logs = dir.path() / "stack";
+  ::setenv("LC_SUPERVISE", "1", 1);
+  ::setenv("LC_SUMO_RECONNECT_TIMEOUT_S", "20", 1);
+  ChildProcess driver({"bash", std::string(LC_SOURCE_DIR) + "/tests/fault/stack_driver.sh", LC_BUILD_DIR, logs.string()},
+                      (dir.path() / "driver.log").string());
+  ASSERT_TRUE(eventually([&] { return std::filesystem::exists(logs / "bridge.port"); }, 60.0))
+      << read_text(dir.path() / "driver.log");
+  const int bridge_port = std::atoi(read_text(logs / "bridge.port").c_str());
+  const int sumo_pid = read_pid(logs / "sumo.pid");
+  const int bridge_pid = read_pid(logs / "bridge.pid");
+  ASSERT_TRUE(alive(sumo_pid));
+  ASSERT_TRUE(alive(bridge_pid));
+
+  EnvClient client;
+  client.connect("127.0.0.1", bridge_port);
+  client.hello("supervisor_test");
+  ResetParams params;
+  params.time_limit_s = 5.0;
+  StepResult obs = client.reset(params);
+  obs = client.step(Action{});
+
+  // SUMO dies: the supervisor starts it again on the same TraCI port, the bridge reconnects on reset.
+  ::kill(sumo_pid, SIGKILL);
+  try {
+    client.step(Action{});
+    ADD_FAILURE() << "a step on a killed SUMO succeeded";
+  } catch (const EnvError& e) {
+    EXPECT_EQ(e.code, "sumo_error") << e.what();
+  }
+  EXPECT_TRUE(eventually([&] { return alive(read_pid(logs / "sumo.pid")) && read_pid(logs / "sumo.pid") != sumo_pid; },
+                         15.0));
+  EXPECT_EQ(run_episode(client, params).steps, 50) << "a full 5 s episode after SUMO's restart";
+  const std::string log1 = read_text(logs / "supervisor.log");
+  EXPECT_NE(log1.find("sumo (pid " + std::to_string(sumo_pid) + ") on port"), std::string::npos) << log1;
+  EXPECT_NE(log1.find("died: killed by signal 9 (SIGKILL)"), std::string::npos) << log1;
+  EXPECT_NE(log1.find("restarted sumo (pid " + std::to_string(read_pid(logs / "sumo.pid")) + ")"), std::string::npos)
+      << log1;
+  client.close();
+
+  // The bridge dies: it is started again on the same client port and serves a new connection.
+  ::kill(bridge_pid, SIGKILL);
+  ASSERT_TRUE(eventually([&] {
+    const int now = read_pid(logs / "bridge.pid");
+    return now != bridge_pid && alive(now) && port_is_listening(bridge_port);
+  }, 30.0)) << read_text(logs / "supervisor.log");
+  EnvClient again;
+  again.connect("127.0.0.1", bridge_port);
+  again.hello("supervisor_test again");
+  EXPECT_EQ(run_episode(again, params).steps, 50);
+  again.close();
+  const std::string log2 = read_text(logs / "supervisor.log");
+  EXPECT_NE(log2.find("traci_bridge (pid " + std::to_string(bridge_pid) + ") on port " + std::to_string(bridge_port) +
+                      " died: killed by signal 9 (SIGKILL)"),
+            std::string::npos)
+      << log2;
+  EXPECT_NE(log2.find("restarted traci_bridge (pid " + std::to_string(read_pid(logs / "bridge.pid")) +
+                      "), listening on port " + std::to_string(bridge_port)),
+            std::string::npos)
+      << log2;
+
+  // SIGTERM to the launch script stops the supervisors and what they run.
+  const int last_sumo = read_pid(logs / "sumo.pid");
+  const int last_bridge = read_pid(logs / "bridge.pid");
+  ::kill(driver.pid(), SIGTERM);
+  EXPECT_NE(exit_status(driver, 20.0), -1000) << "the launch script did not exit on SIGTERM";
+  EXPECT_TRUE(eventually([&] { return !alive(last_sumo) && !alive(last_bridge); }, 10.0))
+      << "sumo or traci_bridge still running after the stack stopped";
+  EXPECT_FALSE(port_is_listening(bridge_port));
+}
+
+TEST(Supervisor, GivesUpAfterTooManyRestartsWithinAMinute) {
+  TestDir dir;
+  const int port = free_tcp_port();
+  const auto pid_file = dir.path() / "sumo.pid";
+  ChildProcess sup({"bash", kScripts + "/supervise.sh", "--name", "sumo", "--port", std::to_string(port),
+                    "--max-restarts-per-min", "2", "--backoff-s", "0.1", "--log", (dir.path() / "sumo.log").string(),
+                    "--supervisor-log", (dir.path() / "supervisor.log").string(), "--pid-file", pid_file.string(),
+                    "--", "sumo", "-c", std::string(LC_SUMO_NET_DIR) + "/lane_change.sumocfg", "--remote-port",
+                    std::to_string(port)},
+                   (dir.path() / "console.log").string());
+  int last = 0;
+  for (int kill_number = 1; kill_number <= 3; ++kill_number) {
+    // Killed once the supervisor has seen it listen (one that dies before its first listen is not restarted).
+    ASSERT_TRUE(eventually([&] {
+      const int pid = read_pid(pid_file);
+      const std::string log = read_text(dir.path() / "supervisor.log");
+      return pid != last && alive(pid) && log.find("sumo (pid " + std::to_string(pid) + "), listening") != std::string::npos;
+    }, 20.0)) << "start " << kill_number << ": " << read_text(dir.path() / "supervisor.log");
+    last = read_pid(pid_file);
+    ::kill(last, SIGKILL);
+  }
+  EXPECT_EQ(exit_status(sup, 20.0), 1);
+  const std::string log = read_text(dir.path() / "supervisor.log");
+  EXPECT_NE(log.find("error: sumo died 3 times within 60 s (limit --max-restarts-per-min 2): giving up"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("restarting in 0.100 s"), std::string::npos) << log;
+  EXPECT_NE(log.find("restarting in 0.200 s"), std::string::npos) << "the backoff doubles: " << log;
+  EXPECT_NE(read_text(dir.path() / "console.log").find("giving up"), std::string::npos) << "said on the console too";
+  EXPECT_FALSE(alive(read_pid(pid_file)));
+}
+
+TEST(Supervisor, ACommandThatCannotStartIsNotRestarted) {
+  TestDir dir;
+  const int port = free_tcp_port();
+  ChildProcess sup({"bash", kScripts + "/supervise.sh", "--name", "sumo", "--port", std::to_string(port), "--log",
+                    (dir.path() / "sumo.log").string(), "--", "sumo", "-c", (dir.path() / "missing.sumocfg").string(),
+                    "--remote-port", std::to_string(port)},
+                   (dir.path() / "console.log").string());
+  EXPECT_EQ(exit_status(sup, 20.0), 1);
+  const std::string console = read_text(dir.path() / "console.log");
+  EXPECT_NE(console.find("before it listened on port " + std::to_string(port) + ": not restarting"), std::string::npos)
+      << console;
+  EXPECT_EQ(console.find("restarted"), std::string::npos) << console;
+}
+
+}  // namespace
+}  // namespace lc::test
