@@ -37,7 +37,6 @@ set_target_properties(libtraci::libtraci PROPERTIES
 enable_testing()
 # Absolute paths handed to tests and tools.
 set(SUMO_NET_DIR "${CMAKE_SOURCE_DIR}/sumo_net")
-set(SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared")
 
 add_subdirectory(common)
 add_subdirectory(traci_bridge)

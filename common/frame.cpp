@@ -20,6 +20,19 @@ std::optional<std::string> frame_length_error(std::uint32_t payload_bytes) {
   return std::nullopt;
 }
 
+CheckedFrameHeader check_frame_header(const std::uint8_t* header) {
+  CheckedFrameHeader checked;
+  checked.payload_bytes = decode_frame_header(header);
+  checked.error_code = frame_length_error(checked.payload_bytes);
+  if (checked.error_code)
+    checked.error_message =
+        checked.payload_bytes == 0
+            ? "frame declares a payload of 0 bytes (payloads are 1 to 1048576 bytes); closing"
+            : "frame declares a payload of " + std::to_string(checked.payload_bytes) +
+                  " bytes, over the limit of 1048576; closing";
+  return checked;
+}
+
 void append_frame(std::string& out, std::string_view payload) {
   if (payload.size() > kMaxFramePayloadBytes)
     throw std::length_error("frame payload of " + std::to_string(payload.size()) +

@@ -107,6 +107,10 @@ bool reply_bool(const json& object, const char* key) {
 int reply_int(const json& object, const char* key) {
   const json& v = member(object, key);
   if (!v.is_number_integer()) bad_reply(fmt::format("field '{}' is not an integer", key));
+  constexpr auto lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();
+  const bool in_range = v.is_number_unsigned() ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(hi)
+                                               : v.get<std::int64_t>() >= lo && v.get<std::int64_t>() <= hi;
+  if (!in_range) bad_reply(fmt::format("field '{}' is out of range ({})", key, v.dump()));
   return v.get<int>();
 }
 
@@ -250,7 +254,7 @@ ResetParams reset_params_from_request(const json& request) {
   ResetParams params;
   if (const auto it = request.find("seed"); it != request.end()) {
     if (!it->is_number_unsigned())
-      throw EnvError("bad_request", "reset: field 'seed' must be a non-negative integer (got " + it->dump() + ")");
+      throw EnvError("bad_request", "reset: field 'seed' must be an integer in [0, 2^64-1] (got " + it->dump() + ")");
     params.seed = it->get<std::uint64_t>();
   }
   if (request.contains("density_veh_per_km")) {
@@ -395,9 +399,10 @@ void throw_if_error_reply(const json& reply) {
   if (*status != "error") bad_reply("status is " + status->dump());
   const auto code = reply.find("code");
   const auto message = reply.find("message");
-  throw EnvError(code != reply.end() && code->is_string() ? code->get<std::string>() : "unknown",
-                 message != reply.end() && message->is_string() ? message->get<std::string>()
-                                                                : "bridge reported an error without message");
+  const std::string text = message != reply.end() && message->is_string() ? message->get<std::string>()
+                                                                          : "bridge reported an error without message";
+  if (code == reply.end() || !code->is_string()) bad_reply("error reply without a 'code' string: " + text);
+  throw EnvError(code->get<std::string>(), text);
 }
 
 }  // namespace lc

@@ -71,7 +71,7 @@ std::string error_reply_text(const std::string& code, const std::string& message
 // JSON text of j, invalid UTF-8 replaced by U+FFFD (never throws on bad strings).
 std::string dump_json(const nlohmann::json& j);
 // Throws EnvError(code, message) when reply is an error reply; EnvError("bad_reply") when it has no
-// valid status.
+// valid status, or is an error reply without a code string.
 void throw_if_error_reply(const nlohmann::json& reply);
 
 // Text of the ego driver on the wire: "agent" or "sumo".

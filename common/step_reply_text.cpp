@@ -43,7 +43,7 @@ class StepReplyReader {
     if (section_ != kTop) return false;
     if (key_ == "ttc_leader_s") return set(kTtcLeader, r_.ttc_leader_s, std::numeric_limits<double>::infinity());
     if (key_ == "ttc_follower_s") return set(kTtcFollower, r_.ttc_follower_s, std::numeric_limits<double>::infinity());
-    return true;  // unknown fields are ignored
+    return !is_known_key();  // unknown fields are ignored
   }
   bool boolean(bool v) {
     if (skip_ > 0) return true;
@@ -51,12 +51,12 @@ class StepReplyReader {
       if (key_ == "terminated") return set(kTerminated, r_.terminated, v);
       if (key_ == "truncated") return set(kTruncated, r_.truncated, v);
       if (key_ == "lane_change_allowed") return set(kAllowed, r_.lane_change_allowed, v);
-      return !is_known_number_key();
+      return !is_known_key();
     }
     if (section_ == kInfo) {
       if (key_ == "collided") return set(kCollided, r_.collided, v);
       if (key_ == "lane_change_executed") return set(kLcExecuted, r_.lane_change_executed, v);
-      return !is_known_info_number_key();
+      return !is_known_key();
     }
     return false;
   }
@@ -77,12 +77,14 @@ class StepReplyReader {
     if (section_ == kTop && key_ == "status") {
       if (v != "ok") return false;
       seen_ |= std::uint64_t{1} << kStatusOk;
+      return true;
     }
-    return true;
+    return section_ != kState && !is_known_key();  // a string where a number or boolean belongs
   }
   bool binary(json::binary_t&) { return false; }
   bool start_object(std::size_t) {
     if (skip_ > 0 || (depth_ > 0 && !enter_section())) {
+      if (skip_ == 0 && (section_ == kState || is_known_key())) return false;  // an object in a field's place
       ++skip_;  // an object this reader does not know: ignored with all it holds
       return true;
     }
@@ -99,11 +101,12 @@ class StepReplyReader {
   }
   bool start_array(std::size_t) {
     if (skip_ > 0 || section_ != kTop || key_ != "state") {
+      if (skip_ == 0 && (section_ == kState || is_known_key())) return false;  // an array in a field's place
       ++skip_;
       return true;
     }
+    if (index_ != 0) return false;  // a repeated state: left to the tree decoder
     section_ = kState;
-    index_ = 0;
     return true;
   }
   bool end_array() {
@@ -126,30 +129,42 @@ class StepReplyReader {
   // Enters reward_terms or info from the top level; false for any other object.
   bool enter_section() {
     if (depth_ != 1 || section_ != kTop) return false;
-    if (key_ == "reward_terms")
-      section_ = kTerms;
-    else if (key_ == "info")
-      section_ = kInfo;
-    else
-      return false;
+    const int bit = key_ == "reward_terms" ? 1 : key_ == "info" ? 2 : 0;
+    if (bit == 0 || (sections_entered_ & bit)) return false;  // not a section, or a repeated one
+    sections_entered_ |= bit;
+    section_ = bit == 1 ? kTerms : kInfo;
     return true;
   }
 
   template <typename T>
   bool set(int field, T& slot, T v) {
+    if (seen_ & (std::uint64_t{1} << field)) return false;  // a repeated field: left to the tree decoder
     slot = v;
     seen_ |= std::uint64_t{1} << field;
     return true;
   }
-  bool is_known_number_key() const {
-    return key_ == "reward" || key_ == "cost" || key_ == "ttc_leader_s" || key_ == "ttc_follower_s";
-  }
-  bool is_known_info_number_key() const {
-    return key_ == "lane_change_commanded" || key_ == "accel_commanded_mps2" || key_ == "accel_executed_mps2" ||
-           key_ == "ego_lane" || key_ == "ego_pos_m" || key_ == "ego_speed_mps" || key_ == "sim_time_s" ||
-           key_ == "episode_step";
+  // True when key_ is a field of a step reply in the current section (its value must have the field's type).
+  bool is_known_key() const {
+    switch (section_) {
+      case kTop:
+        return key_ == "status" || key_ == "state" || key_ == "reward" || key_ == "reward_terms" || key_ == "cost" ||
+               key_ == "ttc_leader_s" || key_ == "ttc_follower_s" || key_ == "terminated" || key_ == "truncated" ||
+               key_ == "lane_change_allowed" || key_ == "info";
+      case kTerms:
+        return key_ == "r_lc" || key_ == "r_spd" || key_ == "r_dis" || key_ == "r_collision" || key_ == "r_jerk";
+      case kInfo:
+        return key_ == "collided" || key_ == "lane_change_executed" || key_ == "lane_change_commanded" ||
+               key_ == "accel_commanded_mps2" || key_ == "accel_executed_mps2" || key_ == "ego_lane" ||
+               key_ == "ego_pos_m" || key_ == "ego_speed_mps" || key_ == "sim_time_s" || key_ == "episode_step";
+      case kState:
+        return false;
+    }
+    return false;
   }
   bool integer(std::int64_t v) {
+    if (section_ == kInfo && (key_ == "ego_lane" || key_ == "episode_step" || key_ == "lane_change_commanded") &&
+        (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()))
+      return false;  // an integer field out of int range
     if (section_ == kInfo) {
       if (key_ == "ego_lane") return set(kEgoLane, r_.ego_lane, static_cast<int>(v));
       if (key_ == "episode_step") return set(kEpisodeStep, r_.episode_step, static_cast<int>(v));
@@ -170,7 +185,7 @@ class StepReplyReader {
         if (key_ == "cost") return set(kCost, r_.cost, v);
         if (key_ == "ttc_leader_s") return set(kTtcLeader, r_.ttc_leader_s, v);
         if (key_ == "ttc_follower_s") return set(kTtcFollower, r_.ttc_follower_s, v);
-        return key_ != "terminated" && key_ != "truncated" && key_ != "lane_change_allowed";
+        return !is_known_key();
       case kTerms:
         if (key_ == "r_lc") return set(kRLc, r_.terms.r_lc, v);
         if (key_ == "r_spd") return set(kRSpd, r_.terms.r_spd, v);
@@ -184,7 +199,7 @@ class StepReplyReader {
         if (key_ == "ego_pos_m") return set(kEgoPos, r_.ego_pos_m, v);
         if (key_ == "ego_speed_mps") return set(kEgoSpeed, r_.ego_speed_mps, v);
         if (key_ == "sim_time_s") return set(kSimTime, r_.sim_time_s, v);
-        return key_ != "collided" && key_ != "lane_change_executed";
+        return !is_known_key();
     }
     return false;
   }
@@ -196,6 +211,7 @@ class StepReplyReader {
   int skip_ = 0;               // nesting depth inside an ignored object or array
   int index_ = 0;              // next state index
   std::uint64_t seen_ = 0;     // fields read (bit per Field)
+  int sections_entered_ = 0;   // reward_terms (bit 0) and info (bit 1) already read
 };
 
 }  // namespace

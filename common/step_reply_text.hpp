@@ -14,7 +14,8 @@ namespace lc {
 void write_step_reply(std::string& out, const StepResult& result, const char* type);
 
 // Reads an ok reset/step reply into result in one pass. Returns false, leaving the diagnosis to the
-// tree decoder, when the payload is anything else: an error reply, a missing or ill-typed field, bad JSON.
+// tree decoder, when the payload is anything else: an error reply, a missing, ill-typed or repeated field,
+// an integer field outside int, bad JSON.
 bool try_read_step_reply(std::string_view payload, StepResult& result);
 
 }  // namespace lc

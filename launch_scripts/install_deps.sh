@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian package the project uses (build, run, tests, benchmarks, plots).
+# Installs every Debian package the project's build, runs, tests and plots use (bench/run.sh agent installs
+# python3-torch, which only that benchmark and the optional torch tests need, on first use).
 # Usage: launch_scripts/install_deps.sh        (needs root, or sudo)
 set -euo pipefail
 packages=(
@@ -10,7 +11,6 @@ packages=(
   nlohmann-json3-dev libtoml11-dev libcli11-dev
   libgtest-dev libgmock-dev
   python3 python3-numpy python3-matplotlib   # plots (/usr/bin/python3)
-  python3-torch                        # reference PyTorch update for bench/run.sh agent
   procps iproute2                      # ps, ss: used by the launch scripts
   clang libfuzzer-14-dev libclang-rt-14-dev  # libFuzzer targets (fuzz/)
 )

@@ -97,6 +97,14 @@ class PasacAgent {
   std::uint64_t grad_steps() const { return grad_steps_; }
   // Episodes recorded with record_episode_cost.
   std::uint64_t episodes() const { return episodes_; }
+  // Minibatch of the last update() (scaled states), for checks against other implementations.
+  const Batch<float>& last_batch() const { return batch_; }
+  // Replay slots of the last update()'s minibatch.
+  const std::vector<std::int64_t>& last_indices() const { return indices_; }
+  // Standard normal noise of a_c ~ pi(.|s) in the last update(), (1 x batch).
+  const nn::RowArray<float>& last_noise() const { return noise_; }
+  // Standard normal noise of a'_c ~ pi(.|s') in the last update(), (1 x batch).
+  const nn::RowArray<float>& last_next_noise() const { return next_noise_; }
 
  private:
   void write_state(BinaryWriter& w, bool include_buffer) const;

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# PASAC-PIDLag gradient steps/s of agent_core against the PyTorch reference, one thread each, in the same run;
-# then the resident memory of an agent with a full 1e6-transition replay buffer.
+# PASAC-PIDLag gradient steps/s of agent_core against the same step in PyTorch (torch_pasac_step.py, Debian's
+# python3-torch, installed on first use), one thread each, in the same run; then the resident memory of an
+# agent with a full 1e6-transition replay buffer.
 # usage: bench/agent/run.sh [--rounds N] [--updates N]   (build dir: $LC_BUILD_DIR, default <repo>/build)
 # Last line (median rounds): bench agent: agent_updates_per_s=X torch_updates_per_s=Y ratio=R rss_mb_full_buffer=M
 set -euo pipefail
@@ -16,9 +17,22 @@ while [[ $# -gt 0 ]]; do
     *) echo "usage: bench/agent/run.sh [--rounds N] [--updates N]" >&2; exit 2 ;;
   esac
 done
-reference="$repo/../shared/reference/torch_pasac_update.py"
-[[ -f "$reference" ]] || { echo "bench agent: reference script not found: $reference" >&2; exit 1; }
-if [[ ! -x "$build/bench/agent/agent_update_bench" ]]; then
+reference="$here/torch_pasac_step.py"  # the same step in PyTorch (Debian's python3-torch)
+# PyTorch is needed by this benchmark only: install Debian's python3-torch on first use.
+if ! /usr/bin/python3 -c "import torch" 2>/dev/null; then
+  echo "bench agent: /usr/bin/python3 cannot import torch, which the PyTorch reference needs;" \
+    "installing Debian's python3-torch with apt-get (once; several hundred MB)" >&2
+  sudo=()
+  [[ "$(id -u)" -eq 0 ]] || sudo=(sudo)
+  export DEBIAN_FRONTEND=noninteractive
+  if ! "${sudo[@]}" apt-get install -y --no-install-recommends python3-torch; then
+    "${sudo[@]}" apt-get update && "${sudo[@]}" apt-get install -y --no-install-recommends python3-torch ||
+      { echo "bench agent: apt-get could not install python3-torch; install it (apt-get install python3-torch) and run again" >&2; exit 1; }
+  fi
+  /usr/bin/python3 -c "import torch" ||
+    { echo "bench agent: python3-torch is installed but /usr/bin/python3 still cannot import torch (see the error above)" >&2; exit 1; }
+fi
+if [[ ! -f "$build/build.ninja" && ! -f "$build/Makefile" ]]; then
   cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 fi
 cmake --build "$build" --target agent_update_bench >/dev/null

@@ -2,10 +2,14 @@
 // of the TraCI reference loop (speed keeping towards 15 m/s, braking when close, a lane change every
 // 15th decision). Episodes are reset with the same seed, so every episode has the same traffic.
 // Prints: bridge_steps_per_s=<incl. resets> step_only_steps_per_s=<excl. resets> steps=<n> resets=<n>
+// --trace FILE writes each step's state and cost (as traci_env_loop.py --trace, to compare the two).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <cstdio>
 #include <iostream>
+#include <memory>
+#include <stdexcept>
 
 #include "env_client.hpp"
 #include "scripted_loop.hpp"
@@ -21,13 +25,20 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "env steps to time")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--seed", reset.seed, "episode seed (all episodes)")->capture_default_str();
   app.add_option("--density", reset.density_veh_per_km, "vehicles per km per lane")->capture_default_str();
+  std::string trace_path;
+  app.add_option("--trace", trace_path, "write each step's state and cost to this file (one line per step)");
   CLI11_PARSE(app, argc, argv);
 
   try {
     lc::EnvClient client;
     client.connect(host, port);
     client.hello("bridge_bench");
-    const lc::bench::LoopTiming t = lc::bench::run_scripted_loop(client, reset, steps);
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> trace(nullptr, &std::fclose);
+    if (!trace_path.empty()) {
+      trace.reset(std::fopen(trace_path.c_str(), "w"));
+      if (!trace) throw std::runtime_error("cannot write the trace file " + trace_path);
+    }
+    const lc::bench::LoopTiming t = lc::bench::run_scripted_loop(client, reset, steps, trace.get());
     client.close();
     std::cout << fmt::format("bridge_steps_per_s={:.1f} step_only_steps_per_s={:.1f} steps={} resets={} "
                              "mean_reset_ms={:.2f} collisions={}\n",

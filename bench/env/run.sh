@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Env benchmark: steps/s of the lane-change environment seen by a client through traci_bridge, against
-# the Python TraCI reference loop (individual calls and subscriptions) and plain sumo on the same traffic.
+# the Python TraCI loop of the same step (traci_env_loop.py: individual calls and subscriptions) and plain
+# sumo on the same traffic.
 # Usage: bench/run.sh env [--steps 3000] [--rounds 3] [--density 15] [--seed 1] [--plain-steps 30000]
 # One SUMO at a time, default sublane=false. The loops run in turn, --rounds times; each figure is the
 # best round (the machine is shared, so the best round is the least disturbed one). Last line:
@@ -20,7 +21,7 @@ while [ $# -gt 0 ]; do
     --seed) seed="$2"; shift ;;
     --plain-steps) plain_steps="$2"; shift ;;
     --rounds) rounds="$2"; shift ;;
-    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
     *) lc_die "unknown argument $1" ;;
   esac
   shift
@@ -36,8 +37,8 @@ bin="$build/bin"
 out="$lc_root/runs/bench/env"
 rm -rf "$out"
 mkdir -p "$out/work"
-reference="$lc_root/../shared/reference/traci_env_ref.py"
-[ -f "$reference" ] || lc_die "reference script $reference not found"
+reference="$lc_root/bench/env/traci_env_loop.py"  # the same environment step in Python TraCI
+/usr/bin/python3 -c "import traci" 2>/dev/null || lc_die "/usr/bin/python3 cannot import traci: install Debian's sumo-tools"
 
 field() { echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p"; }
 best() { awk -v a="$1" -v b="$2" 'BEGIN{print (a + 0 > b + 0) ? a : b}'; }
@@ -59,7 +60,10 @@ lc_log "bridge warm-up (SUMO port $sumo_port, bridge port $bridge_port): writes 
 route="$(ls "$out"/work/*.rou.xml | head -1)"
 [ -n "$route" ] || lc_die "the bridge wrote no route file in $out/work"
 cp "$route" "$out/episode.rou.xml"
-sumo -c "$lc_root/sumo_net/lane_change.sumocfg" -r "$out/episode.rou.xml" --seed "$seed" \
+# and the SUMO --seed the bridge loads that episode with, so that the traffic drives the same way.
+sumo_seed="$("$bin/env_direct_bench" --print-sumo-seed --seed "$seed" --density "$density")" ||
+  lc_die "env_direct_bench --print-sumo-seed failed"
+sumo -c "$lc_root/sumo_net/lane_change.sumocfg" -r "$out/episode.rou.xml" --seed "$sumo_seed" \
   --save-configuration "$out/episode.sumocfg" >/dev/null
 
 x=0; x_step=0; y=0; z=0; d_step=0

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 #include "env_types.hpp"
 
@@ -19,9 +20,10 @@ struct LoopTiming {
   double reset_s = 0.0;  // wall time spent in resets (first one included), s
 };
 
-// Runs `steps` env steps on env (anything with reset(ResetParams) and step(Action)) and times them.
+// Runs `steps` env steps on env (anything with reset(ResetParams) and step(Action)) and times them; with
+// trace, writes each step's state and cost to it, one line per step (as traci_env_loop.py --trace).
 template <class Env>
-LoopTiming run_scripted_loop(Env& env, const ResetParams& reset, long steps) {
+LoopTiming run_scripted_loop(Env& env, const ResetParams& reset, long steps, std::FILE* trace = nullptr) {
   using clock = std::chrono::steady_clock;
   auto seconds_since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
   LoopTiming out;
@@ -45,6 +47,10 @@ LoopTiming run_scripted_loop(Env& env, const ResetParams& reset, long steps) {
     if (obs.lane_change_allowed && (decisions++ % 15) == 7) lane_change = kChangeLane;
     obs = env.step(Action{accel, lane_change});
     if (obs.collided) ++out.collisions;
+    if (trace != nullptr) {
+      for (const double x : obs.state) std::fprintf(trace, "%.6g ", x);
+      std::fprintf(trace, "%d\n", obs.cost > 0.5 ? 1 : 0);
+    }
   }
   out.total_s = seconds_since(t0);
   return out;
