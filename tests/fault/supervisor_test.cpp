@@ -77,6 +77,8 @@ TEST(Supervisor, RestartsAKilledSumoAndAKilledBridgeOnTheSamePortsAndStopsEveryt
   EXPECT_TRUE(eventually([&] { return alive(read_pid(logs / "sumo.pid")) && read_pid(logs / "sumo.pid") != sumo_pid; },
                          15.0));
   EXPECT_EQ(run_episode(client, params).steps, 50) << "a full 5 s episode after SUMO's restart";
+  const std::string sumo_restarted = "restarted sumo (pid " + std::to_string(read_pid(logs / "sumo.pid")) + ")";
+  eventually([&] { return read_text(logs / "supervisor.log").find(sumo_restarted) != std::string::npos; }, 10.0);
   const std::string log1 = read_text(logs / "supervisor.log");
   EXPECT_NE(log1.find("sumo (pid " + std::to_string(sumo_pid) + ") on port"), std::string::npos) << log1;
   EXPECT_NE(log1.find("died: killed by signal 9 (SIGKILL)"), std::string::npos) << log1;
@@ -95,15 +97,16 @@ TEST(Supervisor, RestartsAKilledSumoAndAKilledBridgeOnTheSamePortsAndStopsEveryt
   again.hello("supervisor_test again");
   EXPECT_EQ(run_episode(again, params).steps, 50);
   again.close();
+  // The supervisor logs the restart once it has seen the port listen, which may be after the client got in.
+  const std::string restarted_line = "restarted traci_bridge (pid " + std::to_string(read_pid(logs / "bridge.pid")) +
+                                     "), listening on port " + std::to_string(bridge_port);
+  eventually([&] { return read_text(logs / "supervisor.log").find(restarted_line) != std::string::npos; }, 10.0);
   const std::string log2 = read_text(logs / "supervisor.log");
   EXPECT_NE(log2.find("traci_bridge (pid " + std::to_string(bridge_pid) + ") on port " + std::to_string(bridge_port) +
                       " died: killed by signal 9 (SIGKILL)"),
             std::string::npos)
       << log2;
-  EXPECT_NE(log2.find("restarted traci_bridge (pid " + std::to_string(read_pid(logs / "bridge.pid")) +
-                      "), listening on port " + std::to_string(bridge_port)),
-            std::string::npos)
-      << log2;
+  EXPECT_NE(log2.find(restarted_line), std::string::npos) << log2;
 
   // SIGTERM to the launch script stops the supervisors and what they run.
   const int last_sumo = read_pid(logs / "sumo.pid");
