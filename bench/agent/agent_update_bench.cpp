@@ -14,6 +14,7 @@
 #include "blas_kernel.hpp"
 #include "nn/float_kernels.hpp"
 #include "pasac_agent.hpp"
+#include "random_transitions.hpp"
 
 namespace {
 
@@ -35,27 +36,6 @@ double cpu_seconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// Adds n random transitions.
-void fill(PasacAgent& agent, std::int64_t n, lc::agent::Rng& rng) {
-  std::array<double, 10> s{}, s2{};
-  for (std::int64_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 10; ++k) {
-      s[k] = rng.uniform(0, 16);
-      s2[k] = rng.uniform(0, 16);
-    }
-    lc::agent::Transition t;
-    t.state = s;
-    t.next_state = s2;
-    t.accel_mps2 = rng.uniform(-9.8, 5.0);
-    t.lane_change = i % 10 == 0 ? static_cast<int>(rng.below(2)) : 0;
-    t.reward = rng.uniform(-1, 1);
-    t.cost = rng.uniform01() < 0.1 ? 1 : 0;
-    t.terminated = false;
-    t.lane_change_allowed = i % 10 == 0;
-    t.next_lane_change_allowed = i % 10 == 9;
-    agent.observe(t);
-  }
-}
 
 }  // namespace
 
@@ -92,13 +72,13 @@ int main(int argc, char** argv) {
   PasacAgent agent(config, low, high);
   lc::agent::Rng rng(1);
   if (fill_buffer) {
-    fill(agent, config.buffer_capacity, rng);
+    lc::bench::fill_random_transitions(agent, config.buffer_capacity, rng);
     for (int i = 0; i < 5; ++i) agent.record_episode_cost(1.0);
     for (int i = 0; i < 10; ++i) agent.update();
     std::printf("rss_mb_full_buffer=%.1f buffer_mb=%.1f\n", rss_mb(), static_cast<double>(agent.buffer().memory_bytes()) / 1e6);
     return 0;
   }
-  fill(agent, 20000, rng);
+  lc::bench::fill_random_transitions(agent, 20000, rng);
   for (int i = 0; i < 10; ++i) agent.record_episode_cost(2.0);
   for (int i = 0; i < 20; ++i) agent.update();
   const double cpu0 = cpu_seconds();

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "pasac_agent.hpp"
+#include "random_transitions.hpp"
 
 namespace {
 
@@ -26,24 +27,6 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Adds n random transitions.
-void fill(PasacAgent& agent, std::int64_t n, lc::agent::Rng& rng) {
-  std::array<double, 10> s{}, s2{};
-  for (std::int64_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 10; ++k) {
-      s[k] = rng.uniform(0, 16);
-      s2[k] = rng.uniform(0, 16);
-    }
-    lc::agent::Transition t;
-    t.state = s;
-    t.next_state = s2;
-    t.accel_mps2 = rng.uniform(-9.8, 5.0);
-    t.reward = rng.uniform(-1, 1);
-    t.cost = rng.uniform01() < 0.1 ? 1 : 0;
-    t.lane_change_allowed = i % 10 == 0;
-    agent.observe(t);
-  }
-}
 
 }  // namespace
 
@@ -77,7 +60,7 @@ int main(int argc, char** argv) {
   const std::vector<double> high{16.67, 200, 16.67, 200, 16.67, 200, 16.67, 200, 16.67, 5.0};
   PasacAgent agent(config, low, high);
   lc::agent::Rng rng(1);
-  fill(agent, capacity, rng);
+  lc::bench::fill_random_transitions(agent, capacity, rng);
   std::vector<double> pause_ms, write_ms, sync_ms;
   std::size_t bytes = 0;
   std::string payload;

@@ -2,7 +2,8 @@
 # Soak benchmark: one long training run on 2 supervised SUMO + traci_bridge stacks (launch_scripts/train.sh,
 # the paper's PASAC-PIDLag settings), sampling every process's resident memory, the bridges' open file
 # descriptors and the training rate, to show that nothing grows and nothing slows down.
-# Usage: bench/soak/run.sh [--steps 200000] [--every-s 20] [--out runs/bench_soak]
+# Usage: bench/soak/run.sh [--steps 200000] [--every-s 20] [--out runs/bench_soak] [--set section.key=value ...]
+#   --set   passed on to agent train (e.g. smaller networks for a quicker soak of the same processes)
 # Writes OUT/samples.csv (one row per sample and process) and prints, as its last line,
 #   bench soak: steps=N minutes=M sps_first=A sps_last=B sps_ratio=B/A rss_ratio_bridges=... fds=S->E ...
 # Ratios compare the last tenth of the run with its first tenth (after learning starts).
@@ -11,11 +12,13 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 steps=200000
 every_s=20
 out="$root/runs/bench_soak"
+sets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --steps) steps="$2"; shift ;;
     --every-s) every_s="$2"; shift ;;
     --out) out="$2"; shift ;;
+    --set) sets+=(--set "$2"); shift ;;
     -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
     *) echo "bench/soak/run.sh: unknown argument $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -29,7 +32,7 @@ samples="$out/samples.csv"
 echo "wall_s,global_step,process,pid,rss_kb,fds,buffer_transitions" >"$samples"
 
 "$root/launch_scripts/train.sh" --bridges 2 --runs-dir "$out" --run-name run --total-steps "$steps" \
-  --set train.log_every_steps=1000 >"$out/train.out" 2>&1 &
+  --set train.log_every_steps=1000 "${sets[@]}" >"$out/train.out" 2>&1 &
 train_pid=$!
 trap 'kill -INT "$train_pid" 2>/dev/null || true; wait "$train_pid" 2>/dev/null || true' INT TERM
 
