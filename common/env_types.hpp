@@ -27,7 +27,7 @@ enum StateIndex : int {
 inline constexpr std::array<const char*, kStateDim> kStateNames = {
     "v_F1", "d_F1", "v_R1", "d_R1", "v_F0", "d_F0", "v_R0", "d_R0", "v_ego", "a_ego"};
 
-// Physical limits and timing of the scenario (SPEC sections 2-3).
+// Physical limits and timing of the scenario (docs/design_choices.md, Scenario and Environment).
 inline constexpr double kStepLengthS = 0.1;        // one env step = one SUMO step, s
 inline constexpr int kDecisionPeriodSteps = 10;    // lane change decided every 10th step (1 s)
 inline constexpr double kAccelMinMps2 = -9.8;      // lowest commanded acceleration, m/s^2
@@ -58,7 +58,7 @@ struct ResetParams {
   double time_limit_s = 200.0;          // episode truncated after this much sim time, s
 };
 
-// The five reward terms of the paper (SPEC section 3), per step.
+// The five reward terms of the paper (docs/design_choices.md, Environment), per step.
 struct RewardTerms {
   double r_lc = 0.0;         // lane-change penalty, on a step where a lane change is decided
   double r_spd = 0.0;        // speed-band reward, when d_F0 >= 25 m

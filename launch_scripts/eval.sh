@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Evaluates policies and SUMO's own driver (SPEC section 5): starts SUMO + traci_bridge pairs (--bridges,
+# Evaluates policies and SUMO's own driver (docs/design_choices.md, Evaluation): starts SUMO + traci_bridge pairs (--bridges,
 # default 2: episodes are shared out), runs `agent eval`, writes eval.csv, eval.md, eval_episodes.csv,
 # traces/ and the episode plots into --out, and stops everything on exit or Ctrl-C.
 # Usage:

@@ -1,4 +1,4 @@
-// The evaluation metrics of the paper's tables (SPEC section 5), accumulated step by step. Pure logic.
+// The evaluation metrics of the paper's tables (docs/design_choices.md, Evaluation), accumulated step by step. Pure logic.
 #pragma once
 
 #include <cstdint>
@@ -22,7 +22,7 @@ struct EvalRow {
   std::int64_t lane_changes = 0;    // lane changes executed over all episodes
 };
 
-// Accumulates SPEC section 5's metrics over episodes: call begin_episode with the reset result,
+// Accumulates docs/design_choices.md, Evaluation's metrics over episodes: call begin_episode with the reset result,
 // then add_step with every step result.
 class EvalAccumulator {
  public:

@@ -37,7 +37,7 @@ const std::vector<std::string> kEpisodeColumns = {"density", "controller", "epis
                                                   "cost", "collided", "truncated", "lane_changes",
                                                   "avg_speed_mps", "avg_jerk_mps3"};
 
-// The paper's Table rows (SPEC section 5), for eval.md.
+// The paper's Table rows (docs/design_choices.md, Evaluation), for eval.md.
 struct PaperRow {
   double density;
   const char* controller;

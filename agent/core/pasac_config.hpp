@@ -1,4 +1,4 @@
-// Configuration of the PASAC / PASAC-PIDLag learner (SPEC section 4; defaults are the paper's Table 1).
+// Configuration of the PASAC / PASAC-PIDLag learner (docs/design_choices.md, Agent; defaults are the paper's Table 1).
 #pragma once
 
 #include <cstdint>

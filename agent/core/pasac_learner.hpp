@@ -1,4 +1,4 @@
-// The PASAC / PASAC-PIDLag gradient step (SPEC section 4) on explicit forward/backward passes.
+// The PASAC / PASAC-PIDLag gradient step (docs/design_choices.md, Agent) on explicit forward/backward passes.
 // Templated on the scalar so the same code runs in float (training) and double (gradient checks).
 // Buffers are allocated once per batch size: a gradient step at a fixed batch size allocates nothing.
 #pragma once

@@ -1,4 +1,4 @@
-// PID Lagrange multiplier (SPEC section 4): lambda from the constraint error e = Jc - d.
+// PID Lagrange multiplier (docs/design_choices.md, Agent): lambda from the constraint error e = Jc - d.
 #pragma once
 
 #include "pasac_config.hpp"

@@ -1,4 +1,4 @@
-// The learner's targets and losses against a per-sample recomputation written from SPEC section 4.
+// The learner's targets and losses against a per-sample recomputation written from docs/design_choices.md, Agent.
 #include <gtest/gtest.h>
 
 #include <cmath>

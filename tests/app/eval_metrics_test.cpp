@@ -1,4 +1,4 @@
-// SPEC section 5's metrics on tiny hand-made episodes.
+// docs/design_choices.md, Evaluation's metrics on tiny hand-made episodes.
 #include <gtest/gtest.h>
 
 #include "eval_metrics.hpp"

@@ -1,4 +1,4 @@
-// The ego obeys commanded accelerations and lane changes as SPEC section 3 says.
+// The ego obeys commanded accelerations and lane changes as docs/design_choices.md, Environment says.
 #include <libsumo/libtraci.h>
 
 #include "sumo_env_fixture.hpp"

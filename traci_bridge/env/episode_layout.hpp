@@ -10,7 +10,7 @@
 
 namespace lc {
 
-// Scenario geometry and start rules (SPEC section 2).
+// Scenario geometry and start rules (docs/design_choices.md, Scenario).
 struct LayoutConfig {
   std::string edge_id = "road";       // the road's SUMO edge id
   double road_length_m = 1000.0;      // edge length, m

@@ -1,4 +1,4 @@
-// Per-step rules of an episode (SPEC section 3): decision steps, action clipping, episode end; no I/O.
+// Per-step rules of an episode (docs/design_choices.md, Environment): decision steps, action clipping, episode end; no I/O.
 #pragma once
 
 #include "env_types.hpp"

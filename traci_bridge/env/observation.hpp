@@ -1,4 +1,4 @@
-// State assembly (SPEC section 3) from readings of the ego and the vehicles around it; no I/O.
+// State assembly (docs/design_choices.md, Environment) from readings of the ego and the vehicles around it; no I/O.
 #pragma once
 
 #include <array>

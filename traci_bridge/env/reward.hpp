@@ -1,4 +1,4 @@
-// Reward terms of the lane-change task (SPEC section 3) as pure functions of one step's readings.
+// Reward terms of the lane-change task (docs/design_choices.md, Environment) as pure functions of one step's readings.
 #pragma once
 
 #include "env_types.hpp"

@@ -27,7 +27,7 @@ struct SumoEnvConfig {
   std::vector<std::string> extra_sumo_args;  // appended to the SUMO arguments on every reset's load
 };
 
-// The environment of SPEC section 3 over one SUMO process. Not thread-safe; one client at a time.
+// The environment of docs/design_choices.md, Environment over one SUMO process. Not thread-safe; one client at a time.
 // Reset parameters are validated before SUMO sees them (bad_request). After any sumo_error the
 // connection is checked on the next reset and, if SUMO is gone, reconnected on the same port (waiting up
 // to reconnect_timeout_s for a supervisor to restart SUMO).

@@ -1,4 +1,4 @@
-// Time to collision and the safety cost of SPEC section 3, as pure functions.
+// Time to collision and the safety cost of docs/design_choices.md, Environment, as pure functions.
 #pragma once
 
 #include <limits>
