@@ -61,26 +61,33 @@ wait "$train_pid" || { tail -30 "$tmp/train.log" >&2; fail "train.sh failed afte
 grep -q "done after $total env steps" "$run/train.log" || fail "train.log does not end with done"
 grep -Eq "sumo.* died|died.*sumo" "$run/stack1/supervisor.log" || fail "stack1/supervisor.log does not say SUMO died"
 grep -Eq "traci_bridge.* died|died.*traci_bridge" "$run/stack2/supervisor.log" || fail "stack2/supervisor.log does not say the bridge died"
+# Each failure mid-episode interrupts that episode; one that lands during a reset interrupts none.
+failures="$(grep -c "failed during" "$run/train.log")"
+during_step="$(grep -c "failed during step" "$run/train.log" || true)"
+[ "$failures" -eq 2 ] || fail "train.log reports $failures bridge failures, expected 2"
 interrupted="$(awk -F, 'NR > 1 && $NF == 1' "$run/episodes.csv" | wc -l)"
-[ "$interrupted" -ge 2 ] || fail "episodes.csv marks $interrupted episodes interrupted, expected >= 2"
+[ "$interrupted" -eq "$during_step" ] ||
+  fail "episodes.csv marks $interrupted episodes interrupted for $during_step failures during a step"
 awk -F, 'NR > 1 && $NF == 1 && $9 == 1 { exit 1 }' "$run/episodes.csv" || fail "an interrupted episode is logged as a collision"
 echo "episodes interrupted: $interrupted; $(grep -c 'serving again' "$run/train.log") reconnections"
 
 # Evaluation with a fault: every episode is still in the table, once.
 policy="$run/policy.lcp"
 "$root/launch_scripts/eval.sh" --bridges 1 --policy "faults=$policy" --no-sumo-driver --episodes 8 --densities 15 \
-  --out "$tmp/eval" --set env.time_limit_s=30 >"$tmp/eval.log" 2>&1 &
+  --out "$tmp/eval" --set env.time_limit_s=60 >"$tmp/eval.log" 2>&1 &
 eval_pid=$!
 deadline=$((SECONDS + 60))
 while ! grep -q "lane-change shield" "$tmp/eval.log" 2>/dev/null; do
   kill -0 "$eval_pid" 2>/dev/null || { cat "$tmp/eval.log" >&2; fail "eval.sh ended before the kill"; }
   [ $SECONDS -lt $deadline ] || fail "eval.sh did not start the evaluator"; sleep 0.05
 done
-sleep 1
+sleep 0.5
 kill -KILL "$(cat "$tmp/eval/logs/stack1/sumo.pid")"
 echo "killed the evaluation's SUMO"
 wait "$eval_pid" || { tail -30 "$tmp/eval.log" >&2; fail "eval.sh failed after SUMO was killed"; }
-grep -q "re-running the episode" "$tmp/eval.log" || fail "the evaluation did not re-run the interrupted episode"
+# The kill lands mid-episode (that episode is run again) or during a reset (the same episode is reset again).
+grep -Eq "re-running the episode|failed during reset" "$tmp/eval.log" || { tail -20 "$tmp/eval.log" >&2; fail "the evaluation saw no bridge failure"; }
+grep -q "serving again" "$tmp/eval.log" || fail "the evaluation did not reconnect to its bridge"
 rows="$(awk -F, 'NR > 1 && $2 == "faults"' "$tmp/eval/eval_episodes.csv" | wc -l)"
 [ "$rows" -eq 8 ] || fail "eval_episodes.csv has $rows episodes of the policy, expected 8"
 [ "$(awk -F, 'NR > 1 && $2 == "faults" {print $3}' "$tmp/eval/eval_episodes.csv" | sort -u | wc -l)" -eq 8 ] ||
