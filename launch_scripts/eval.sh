@@ -4,8 +4,10 @@
 # traces/ and the episode plots into --out, and stops everything on exit or Ctrl-C.
 # Usage:
 #   launch_scripts/eval.sh [--policy LABEL=PATH ...] [--no-sumo-driver] [--out results] [--bridges 2]
-#                          [--gui] [--sublane] [agent eval args, e.g. --episodes 20 --densities 10,15,18]
-#                          [-- sumo args...]
+#                          [--gui] [--gui-delay 100] [--sublane]
+#                          [agent eval args, e.g. --episodes 20 --densities 10,15,18] [-- sumo args...]
+#   --gui        one bridge over sumo-gui, its view following the ego; --gui-delay: sumo-gui's --delay (default 100, see train.sh)
+#   sumo args    hold for every episode (SUMO's command line and the bridge's load on every reset)
 # Without --policy it evaluates the committed policies in results/policies/ (pasac_pidlag_shield_rcoll_blind,
 # pasac_pidlag_shield, pasac_shield, pasac_pidlag, pasac: those present).
 set -euo pipefail
@@ -28,9 +30,10 @@ while [ $# -gt 0 ]; do
     --out) out="$2"; shift ;;
     --bridges) bridges="$2"; shift ;;
     --gui) gui=1; bridges=1 ;;
+    --gui-delay) lc_require_value "$@"; LC_GUI_DELAY_MS="$2"; shift ;;
     --sublane) bridge_args+=(--sublane) ;;
     --) shift; sumo_args=("$@"); break ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     *) eval_args+=("$1") ;;
   esac
   shift

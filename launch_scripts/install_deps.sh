@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev
   python3 python3-numpy python3-matplotlib   # plots (/usr/bin/python3)
   procps iproute2                      # ps, ss: used by the launch scripts
+  xvfb zlib1g-dev                      # sumo-gui tests under a virtual display (label gui), their PNG reader
   clang libfuzzer-14-dev libclang-rt-14-dev  # libFuzzer targets (fuzz/)
 )
 SUDO=""

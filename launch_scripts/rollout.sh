@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # The main job for now: builds if needed, starts SUMO and traci_bridge, runs a rollout, stops both.
 # Usage:
-#   launch_scripts/rollout.sh [--gui] [--sublane] [--sumo-port 8813] [--bridge-port 9100]
+#   launch_scripts/rollout.sh [--gui] [--gui-delay 100] [--sublane] [--sumo-port 8813] [--bridge-port 9100]
 #                             [rollout args...] [-- sumo args...]
+# --gui: sumo-gui, its view following the ego; --gui-delay: sumo-gui's --delay (default 100, see train.sh).
+# SUMO args hold for every episode (SUMO's command line and the bridge's load on every reset).
 # rollout defaults: --episodes 3 --controller random --density 15 --out runs/rollout/steps.csv
 # (any rollout option given overrides its default; see build/bin/rollout --help).
 # Logs: the --out file's directory gets sumo.log and bridge.log.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/stack.sh"
 
 gui=0
 sumo_port=8813
@@ -19,12 +22,13 @@ out="$lc_root/runs/rollout/steps.csv"
 while [ $# -gt 0 ]; do
   case "$1" in
     --gui) gui=1 ;;
+    --gui-delay) lc_require_value "$@"; LC_GUI_DELAY_MS="$2"; shift ;;
     --sublane) bridge_args+=(--sublane) ;;
     --sumo-port) sumo_port="$2"; shift ;;
     --bridge-port) bridge_port="$2"; shift ;;
     --out) out="$2"; shift ;;
     --) shift; sumo_args=("$@"); break ;;
-    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
     *) rollout_args+=("$1") ;;
   esac
   shift
@@ -42,11 +46,12 @@ mkdir -p "$logs"
 lc_require_free_port "$sumo_port" "SUMO's TraCI server"
 lc_require_free_port "$bridge_port" "the bridge"
 
-sumo_binary=sumo
-gui_args=()
-if [ "$gui" = 1 ]; then lc_require_display; sumo_binary=sumo-gui; gui_args=(--start true --quit-on-end true); fi
+[ "$gui" = 0 ] || lc_require_display
+lc_sumo_setup "$gui" sumo_args
+sumo_binary="$lc_sumo_binary"
+bridge_args=("${lc_bridge_load_args[@]}" "${bridge_args[@]}")
 lc_start "$logs/sumo.log" "$sumo_binary" -c "$lc_root/sumo_net/lane_change.sumocfg" --remote-port "$sumo_port" \
-  "${gui_args[@]}" "${sumo_args[@]}"
+  "${lc_sumo_gui_args[@]}" "${sumo_args[@]}"
 sumo_pid=$lc_last_pid
 lc_wait_listening "$sumo_port" "$sumo_pid" 30 "$sumo_binary" "$logs/sumo.log"
 lc_log "$sumo_binary (pid $sumo_pid) listening on TraCI port $sumo_port (log $logs/sumo.log)"

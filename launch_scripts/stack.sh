@@ -8,6 +8,41 @@
 #   LC_SUPERVISE=0                          start SUMO and the bridge without supervisors
 #   LC_SUPERVISE_MAX_RESTARTS_PER_MIN=6     a process that needs more restarts within 60 s is given up
 #   LC_SUMO_RECONNECT_TIMEOUT_S=60          how long the bridge's next reset waits for a restarted SUMO
+#   LC_GUI_DELAY_MS=100                     sumo-gui's --delay (the scripts' --gui-delay). SUMO 1.15 waits
+#                                           this many ms per simulated second, so 10 ms per 0.1 s step at
+#                                           100 (10x real time); 1000 plays in real time, 0 as fast as it draws
+#
+# SUMO options given to a launch script (after --) go on SUMO's command line and to the bridge as
+# --sumo-arg, so they hold on every reset's load (every episode), not only the first. With GUI=1 the
+# bridge also gets --gui-view (its view follows the ego) and sumo-gui's --delay on every load.
+
+# lc_gui_delay_ms: prints sumo-gui's --delay, ms per simulated second (LC_GUI_DELAY_MS, default 100); exits
+# naming a bad value.
+lc_gui_delay_ms() {
+  local delay="${LC_GUI_DELAY_MS:-100}"
+  [[ "$delay" =~ ^[0-9]+(\.[0-9]+)?$ ]] || lc_die "--gui-delay must be a number of milliseconds >= 0, got '$delay'"
+  echo "$delay"
+}
+
+# lc_sumo_setup GUI SUMO_ARGS_NAME: sets lc_sumo_binary (sumo, or sumo-gui when GUI=1), lc_sumo_gui_args
+# (sumo-gui's own command-line options: --start, --quit-on-end, --delay) and lc_bridge_load_args (what the
+# bridge needs so every load keeps the same options: --sumo-arg=OPT for each element of the array named
+# SUMO_ARGS_NAME and, when GUI=1, for the delay, plus --gui-view).
+lc_sumo_setup() {
+  local gui="$1"
+  local -n user_sumo_args="$2"
+  local opt delay
+  lc_sumo_binary=sumo
+  lc_sumo_gui_args=()
+  lc_bridge_load_args=()
+  if [ "$gui" = 1 ]; then
+    delay="$(lc_gui_delay_ms)" || exit 1
+    lc_sumo_binary=sumo-gui
+    lc_sumo_gui_args=(--start true --quit-on-end true --delay "$delay")
+    lc_bridge_load_args=(--gui-view "--sumo-arg=--delay" "--sumo-arg=$delay")
+  fi
+  for opt in "${user_sumo_args[@]}"; do lc_bridge_load_args+=("--sumo-arg=$opt"); done
+}
 
 # lc_start_stack LOGDIR GUI BRIDGE_ARGS_NAME SUMO_ARGS_NAME: starts sumo (sumo-gui when GUI=1) on a free
 # TraCI port and a bridge on a free port, waits for both to listen, and sets lc_stack_bridge_port.
@@ -18,23 +53,23 @@ lc_start_stack() {
   local logs="$1" gui="$2"
   local -n extra_bridge_args="$3"
   local -n extra_sumo_args="$4"
-  local sumo_port bridge_port sumo_binary=sumo gui_args=() sumo_pid bridge_pid
+  local sumo_port bridge_port sumo_binary gui_args sumo_pid bridge_pid load_args
   local sumocfg="$lc_root/sumo_net/lane_change.sumocfg"
   local bridge_bin
   local supervise="${LC_SUPERVISE:-1}"
   local max_restarts="${LC_SUPERVISE_MAX_RESTARTS_PER_MIN:-6}"
   local reconnect_s="${LC_SUMO_RECONNECT_TIMEOUT_S:-60}"
   bridge_bin="$(lc_build_dir)/bin/traci_bridge"
-  if [ "$gui" = 1 ]; then
-    lc_require_display
-    sumo_binary=sumo-gui
-    gui_args=(--start true --quit-on-end true)
-  fi
+  [ "$gui" = 0 ] || lc_require_display
+  lc_sumo_setup "$gui" "$4"
+  sumo_binary="$lc_sumo_binary"
+  gui_args=("${lc_sumo_gui_args[@]}")
+  load_args=("${lc_bridge_load_args[@]}")
   lc_require_sumo "$sumo_binary"
   lc_require_file "$sumocfg" "scenario config"
   [ -x "$bridge_bin" ] || lc_die "traci_bridge is not built ($bridge_bin missing): run launch_scripts/build.sh"
   local check
-  if ! check="$("$bridge_bin" "${extra_bridge_args[@]}" --check-args 2>&1 >/dev/null)"; then
+  if ! check="$("$bridge_bin" "${load_args[@]}" "${extra_bridge_args[@]}" --check-args 2>&1 >/dev/null)"; then
     lc_die "bad traci_bridge argument: $(echo "$check" | head -1) (see $bridge_bin --help)"
   fi
   case "$supervise" in 0|1) ;; *) lc_die "LC_SUPERVISE must be 0 or 1, got '$supervise'" ;; esac
@@ -59,7 +94,7 @@ lc_start_stack() {
   bridge_port="$(lc_free_port)"
   while [ "$bridge_port" = "$sumo_port" ]; do bridge_port="$(lc_free_port)"; done
   local bridge_cmd=("$bridge_bin" --sumo-port "$sumo_port" --port "$bridge_port" --work-dir "$logs/bridge_work"
-    --sumo-log "$logs/sumo.log" --sumo-reconnect-timeout-s "$reconnect_s" "${extra_bridge_args[@]}")
+    --sumo-log "$logs/sumo.log" --sumo-reconnect-timeout-s "$reconnect_s" "${load_args[@]}" "${extra_bridge_args[@]}")
   if [ "$supervise" = 1 ]; then
     : >"$logs/bridge.log"
     lc_start "" "$lc_root/launch_scripts/supervise.sh" --name traci_bridge --port "$bridge_port" \

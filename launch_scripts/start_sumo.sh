@@ -1,11 +1,17 @@
 #!/usr/bin/env bash
 # Starts SUMO (or sumo-gui) with a TraCI port on the lane-change scenario and waits for it to end;
 # Ctrl-C stops it. Usage:
-#   launch_scripts/start_sumo.sh [--gui] [--port 8813] [--sumocfg FILE] [--log FILE] [--supervise] [-- sumo args...]
+#   launch_scripts/start_sumo.sh [--gui] [--gui-delay 100] [--port 8813] [--sumocfg FILE] [--log FILE] [--supervise]
+#                                [-- sumo args...]
+#   --gui-delay  sumo-gui's --delay (default 100: 10 ms per 0.1 s step, 10x real time; 1000: real time)
+#   The bridge reloads SUMO on every reset: give it the same SUMO options (launch_scripts/start_bridge.sh
+#   --sumo-arg=OPT ...), with --gui also --gui-view --sumo-arg=--delay --sumo-arg=MS, or they hold for the
+#   first episode only (train.sh, eval.sh, rollout.sh and watch.sh do this themselves).
 #   --supervise  run it under launch_scripts/supervise.sh: restarted on the same port whenever it ends
 #                (it ends whenever its TraCI client closes), supervisor lines on the console
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/stack.sh"
 
 port=8813
 gui=0
@@ -16,24 +22,22 @@ sumo_args=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --gui) gui=1 ;;
+    --gui-delay) lc_require_value "$@"; LC_GUI_DELAY_MS="$2"; shift ;;
     --supervise) supervise=1 ;;
     --port) lc_require_value "$@"; port="$2"; shift ;;
     --sumocfg) lc_require_value "$@"; sumocfg="$2"; shift ;;
     --log) lc_require_value "$@"; log="$2"; shift ;;
     --) shift; sumo_args=("$@"); break ;;
-    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) lc_die "unknown argument $1 (see --help; SUMO's own options go after --)" ;;
   esac
   shift
 done
 
 lc_valid_port "$port" || lc_die "--port must be a TCP port 1..65535, got '$port'"
-binary=sumo
-extra=()
-if [ "$gui" = 1 ]; then
-  binary=sumo-gui
-  extra=(--start true --quit-on-end true)
-fi
+lc_sumo_setup "$gui" sumo_args
+binary="$lc_sumo_binary"
+extra=("${lc_sumo_gui_args[@]}")
 lc_require_sumo "$binary"
 lc_require_file "$sumocfg" "scenario config"
 [ "$gui" = 0 ] || lc_require_display

@@ -3,7 +3,10 @@
 # --bridges), runs `agent train`, stops everything on exit or Ctrl-C (the agent saves a checkpoint first).
 # Usage:
 #   launch_scripts/train.sh [--algorithm pasac_pidlag|pasac] [--quick] [--shield] [--bridges 1] [--gui]
-#                           [--sublane] [agent train args...] [-- sumo args...]
+#                           [--gui-delay 100] [--sublane] [agent train args...] [-- sumo args...]
+#   --gui        sumo-gui: its view follows the ego (orange while the TTC cost is 1, a cyan ring on a lane change)
+#   --gui-delay  sumo-gui's --delay (default 100: 10 ms per 0.1 s step, 10x real time; 1000: real time; 0: flat out)
+#   sumo args    hold for every episode (SUMO's command line and the bridge's load on every reset)
 #   --quick      a short run: 20,000 steps, learning from step 2,000 (the full run is 400,000 steps)
 #   --shield     train with the lane-change shield (--set agent.lane_change_shield=true; not the paper)
 #   --runs-dir   where run folders go (default runs/)
@@ -31,6 +34,7 @@ while [ $# -gt 0 ]; do
     --algorithm) algorithm="$2"; shift ;;
     --bridges) bridges="$2"; shift ;;
     --gui) gui=1 ;;
+    --gui-delay) lc_require_value "$@"; LC_GUI_DELAY_MS="$2"; shift ;;
     --quick) quick=1 ;;
     --shield) agent_args+=(--set agent.lane_change_shield=true) ;;
     --sublane) bridge_args+=(--sublane) ;;
@@ -39,7 +43,7 @@ while [ $# -gt 0 ]; do
     --resume) resume="$2"; shift ;;
     --seed) seed="$2"; shift ;;
     --) shift; sumo_args=("$@"); break ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) agent_args+=("$1") ;;
   esac
   shift

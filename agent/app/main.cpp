@@ -1,4 +1,4 @@
-// The agent program: `agent train`, `agent eval`, `agent export`, `agent print-config`.
+// The agent program: `agent train`, `agent eval`, `agent watch`, `agent export`, `agent print-config`.
 #include <CLI/CLI.hpp>
 
 #include <cstdlib>
@@ -11,6 +11,7 @@
 #include "evaluator.hpp"
 #include "pasac_agent.hpp"
 #include "trainer.hpp"
+#include "watcher.hpp"
 
 extern "C" void openblas_set_num_threads(int num_threads);  // from OpenBLAS (Eigen's BLAS backend)
 
@@ -73,6 +74,20 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--episodes", episodes, "episodes per density and controller (default 400)");
   eval_cmd->add_option("--densities", densities, "densities, veh/km (default 10 15 18)")->delimiter(',');
 
+  // --- watch ---
+  auto* watch_cmd = app.add_subcommand(
+      "watch", "drive a bridge (e.g. over sumo-gui) with a run's newest policy, reloading it whenever the run saves one");
+  WatchOptions watch_options;
+  std::string watch_bridge = "127.0.0.1:9100";
+  watch_cmd->add_option("--run", watch_options.run_dir, "training run folder (runs/<name>; only read)")->required();
+  watch_cmd->add_option("--bridge", watch_bridge, "bridge host:port (default 127.0.0.1:9100)");
+  watch_cmd->add_option("--density", watch_options.density_veh_per_km, "traffic density, veh/km (default 15)")
+      ->check(CLI::Range(0.0, 1000.0));
+  watch_cmd->add_option("--seed", watch_options.seed, "seed of the first episode, one more per episode (default 1)");
+  watch_cmd->add_option("--time-limit-s", watch_options.time_limit_s,
+                        "episode time limit, s (default: the run's env.time_limit_s)")
+      ->check(CLI::NonNegativeNumber);
+
   // --- export ---
   auto* export_cmd = app.add_subcommand("export", "write the actor of a checkpoint as a policy file");
   std::string checkpoint_path, policy_out;
@@ -107,6 +122,10 @@ int main(int argc, char** argv) {
       agent->export_policy(policy_out);
       std::cout << "exported " << checkpoint_path << " -> " << policy_out << "\n";
       return 0;
+    }
+    if (*watch_cmd) {
+      watch_options.bridge = parse_bridge_address(watch_bridge);
+      return watch(watch_options);
     }
     if (*train_cmd) {
       TrainOptions options;

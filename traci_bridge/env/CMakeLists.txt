@@ -11,6 +11,7 @@ target_link_libraries(bridge_env_logic PUBLIC bridge_interface PRIVATE project_w
 
 add_library(bridge_env STATIC
   sumo_environment.cpp
+  gui_view.cpp
   traci_connection.cpp
   traci_reader.cpp)
 target_include_directories(bridge_env PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

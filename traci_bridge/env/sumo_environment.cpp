@@ -46,6 +46,21 @@ auto traci_call(TraciConnection& conn, const std::string& what, F&& f) -> declty
   }
 }
 
+// Runs GUI calls (only with gui_view): SUMO answering with an error (plain sumo has no GUI domain, or the
+// view is missing) turns the view off with one warning; a lost connection is a sumo_error as for any call.
+template <class F>
+void gui_call(TraciConnection& conn, std::unique_ptr<GuiView>& gui, const char* what, F&& f) {
+  if (!gui) return;
+  traci_call(conn, std::string("gui view: ") + what, [&] {
+    try {
+      f(*gui);
+    } catch (const libsumo::TraCIException& e) {
+      spdlog::warn("--gui-view is off from now on: {}: SUMO answered: {} (is SUMO sumo-gui?)", what, e.what());
+      gui.reset();
+    }
+  });
+}
+
 TraciConnectionConfig connection_config(const SumoEnvConfig& c) {
   TraciConnectionConfig t;
   t.host = c.sumo_host;
@@ -68,6 +83,7 @@ struct SumoEnvironment::Impl {
   SumoReading last;                  // reading after the latest reset or step
   std::array<double, kStateDim> last_state{};  // state after the latest reset or step
   double prev_accel_mps2 = 0.0;      // a_{t-1}: executed acceleration of the previous step (0 after reset)
+  std::unique_ptr<GuiView> gui;      // sumo-gui's view (null without gui_view, or once SUMO refused GUI calls)
 
   // This process's per-episode route file (pid and port keep several bridges apart in one work_dir).
   std::string route_file() const {
@@ -86,6 +102,7 @@ SumoEnvironment::SumoEnvironment(SumoEnvConfig config) : impl_(std::make_unique<
   if (!c.sumocfg_path.empty()) c.sumocfg_path = std::filesystem::absolute(c.sumocfg_path).string();
   if (!c.sumo_log_path.empty()) c.sumo_log_path = std::filesystem::absolute(c.sumo_log_path).string();
   impl_->conn = std::make_unique<TraciConnection>(connection_config(c));
+  if (c.gui_view) impl_->gui = std::make_unique<GuiView>(c.gui);
 }
 
 SumoEnvironment::~SumoEnvironment() {
@@ -182,6 +199,7 @@ StepResult SumoEnvironment::reset(const ResetParams& params) {
   r.state[kAEgo] = 0.0;
   r.lane_change_allowed = is_decision_step(0);
   m.last_state = r.state;
+  gui_call(conn, m.gui, "following the ego", [](GuiView& g) { g.on_reset(kEgoId); });
   m.active = true;
   return r;
 }
@@ -243,6 +261,8 @@ StepResult SumoEnvironment::step(const Action& action) {
 
   m.prev_accel_mps2 = r.accel_executed_mps2;
   m.last_state = r.state;
+  gui_call(*m.conn, m.gui, "showing cost and lane changes",
+           [&](GuiView& g) { g.on_step(kEgoId, r.cost > 0.0, r.lane_change_executed); });
   m.active = !r.terminated && !r.truncated;
   return r;
 }

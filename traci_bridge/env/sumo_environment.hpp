@@ -7,6 +7,7 @@
 
 #include "environment.hpp"
 #include "episode_layout.hpp"
+#include "gui_view.hpp"
 
 namespace lc {
 
@@ -25,12 +26,15 @@ struct SumoEnvConfig {
   double road_end_margin_m = 10.0;      // episode truncated once the ego's front is this close to the end, m
   double context_range_m = 230.0;       // radius of the context subscription (> missing_gap_m + lengths), m
   std::vector<std::string> extra_sumo_args;  // appended to the SUMO arguments on every reset's load
+  bool gui_view = false;                // SUMO is sumo-gui: follow the ego and show cost and lane changes (gui_view.hpp)
+  GuiViewConfig gui;                    // the view's settings (used with gui_view)
 };
 
 // The environment of docs/design_choices.md, Environment over one SUMO process. Not thread-safe; one client at a time.
 // Reset parameters are validated before SUMO sees them (bad_request). After any sumo_error the
 // connection is checked on the next reset and, if SUMO is gone, reconnected on the same port (waiting up
-// to reconnect_timeout_s for a supervisor to restart SUMO).
+// to reconnect_timeout_s for a supervisor to restart SUMO). With gui_view, each reset and step also
+// updates sumo-gui's view (GuiView); a SUMO without a GUI turns that off with one warning.
 class SumoEnvironment final : public Environment {
  public:
   // Stores the config; does not connect yet.

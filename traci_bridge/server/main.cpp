@@ -44,6 +44,13 @@ int main(int argc, char** argv) {
   app.add_option("--sumo-arg", env_config.extra_sumo_args,
                  "extra SUMO option appended on every reset's load (repeat it; e.g. --sumo-arg=--xml-validation "
                  "--sumo-arg=never)");
+  app.add_flag("--gui-view", env_config.gui_view,
+               "SUMO is sumo-gui: after each reset its view follows the ego; the ego turns orange while the TTC "
+               "cost is 1 and gets a cyan ring on an executed lane change (no GUI calls without this flag)");
+  app.add_option("--gui-view-width-m", env_config.gui.view_width_m,
+                 "with --gui-view: road length visible across the view, centred on the ego, m")
+      ->capture_default_str()
+      ->check(CLI::Range(5.0, 5000.0));
   app.add_option("--sumo-connect-retries", env_config.connect_retries,
                  "TraCI connection attempts, 1 s apart, before giving up")
       ->capture_default_str()
@@ -113,6 +120,9 @@ int main(int argc, char** argv) {
     const lc::EnvSpec spec = env.spec();
     spdlog::info("serving {} (sublane={}, sumocfg {}) on {}:{}", spec.sumo_version, spec.sublane,
                  env_config.sumocfg_path, server_options.bind_address, server.port());
+    if (env_config.gui_view)
+      spdlog::info("gui view on: {} follows the ego, {} m of road across", env_config.gui.view_id,
+                   env_config.gui.view_width_m);
     server.run();
     running_server = nullptr;
     const auto stats = server.stats();
