@@ -1,6 +1,7 @@
 // sumo-gui under Xvfb with the bridge's --gui-view (SumoEnvironment with gui_view): the view follows the
 // ego at about 150 m of road, a screenshot shows the red ego at the centre, the ego turns orange while
-// the TTC cost is 1, and plain sumo with gui_view turns the view off without failing an episode.
+// the TTC cost is 1, an executed lane change adds a cyan ring, and plain sumo with gui_view turns the view
+// off without failing an episode.
 // ctest labels: gui, sumo. LC_GUI_SCREENSHOT_OUT=FILE keeps a copy of the screenshot.
 #include <gtest/gtest.h>
 #include <libsumo/libtraci.h>
@@ -151,6 +152,26 @@ TEST_F(GuiViewTest, EgoTurnsOrangeWhileTheCostIsOneAndRedAfter) {
   }
   EXPECT_TRUE(saw_cost) << "no step had cost 1 (closing in on the leader at density 18)";
   EXPECT_TRUE(saw_recovery) << "the cost never went back to 0 while braking";
+}
+
+TEST_F(GuiViewTest, AnExecutedLaneChangeGetsARing) {
+  start("sumo-gui");
+  StepResult r = env->reset(params(9, 10.0));
+  const std::size_t polygons_before = libtraci::Polygon::getIDList().size();
+  bool changed = false;
+  for (int i = 0; i < 100 && !changed && !r.terminated && !r.truncated; ++i) {
+    r = env->step(Action{0.0, r.lane_change_allowed ? kChangeLane : kKeepLane});
+    changed = r.lane_change_executed;
+  }
+  ASSERT_TRUE(changed) << "no lane change was executed within 100 steps";
+  const std::vector<std::string> polygons = libtraci::Polygon::getIDList();
+  EXPECT_EQ(polygons.size(), polygons_before + 1) << "the lane change should add one highlight ring";
+  if (!polygons.empty()) {
+    const libsumo::TraCIColor c = libtraci::Polygon::getColor(polygons.back());
+    EXPECT_EQ(c.r, 0);
+    EXPECT_EQ(c.g, 200) << "the ring should be cyan";
+    EXPECT_EQ(c.b, 255);
+  }
 }
 
 TEST_F(GuiViewTest, PlainSumoTurnsTheViewOffAndServesTheEpisode) {

@@ -50,11 +50,18 @@ run="$tmp/runs/tiny"
 find "$run" -type f | sort >"$tmp/files_before"
 
 "$root/launch_scripts/watch.sh" "$run" --delay 0 --time-limit-s 4 --density 10 --seed 11 --logs "$tmp/watch_logs" \
-  >"$tmp/watch.log" 2>&1 &
+  -- --time-to-teleport -1 >"$tmp/watch.log" 2>&1 &
 watch_pid=$!
 wait_for_line "loaded policy from .*tiny/policy.lcp" "$tmp/watch.log" 60
 wait_for_line "episode 1 \(seed 11\): [0-9]+ steps" "$tmp/watch.log" 60
 grep -q "gui view on" "$tmp/watch_logs/stack/bridge.log" || fail "the watcher's bridge runs without --gui-view"
+# The delay and the SUMO options after -- go to every load, not only to sumo-gui's command line.
+bridge_cmdline="$(tr '\0' ' ' <"/proc/$(cat "$tmp/watch_logs/stack/bridge.pid")/cmdline")"
+for arg in --gui-view --sumo-arg=--delay --sumo-arg=0 --sumo-arg=--time-to-teleport --sumo-arg=-1; do
+  [[ " $bridge_cmdline " == *" $arg "* ]] || fail "the watcher's bridge was started without $arg: $bridge_cmdline"
+done
+sumo_cmdline="$(tr '\0' ' ' <"/proc/$(cat "$tmp/watch_logs/stack/sumo.pid")/cmdline")"
+[[ "$sumo_cmdline" == *"sumo-gui "*" --delay 0 "*"--time-to-teleport -1"* ]] || fail "sumo-gui's command line: $sumo_cmdline"
 
 # The run goes on (resumed in the background): checkpoints at step 1000 and 1100 and a new policy.lcp.
 "$root/launch_scripts/train.sh" --resume "$run" --total-steps 1100 >"$tmp/train2.log" 2>&1 &
