@@ -3,6 +3,7 @@
 #include <libsumo/libtraci.h>
 
 #include <stdexcept>
+#include <utility>
 
 namespace lc {
 namespace {
