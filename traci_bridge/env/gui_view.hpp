@@ -19,7 +19,7 @@ struct GuiViewConfig {
 // (sumo-gui's zoom is inversely proportional to the visible width). Requires positive widths.
 double zoom_for_width(double current_zoom, double visible_width_m, double wanted_width_m);
 
-// Issues the libtraci GUI and colour calls. Every call throws what libtraci throws
+// Makes the libtraci GUI and colour calls. Every call throws what libtraci throws
 // (libsumo::TraCIException when SUMO is plain sumo, which has no GUI domain).
 class GuiView {
  public:
