@@ -44,6 +44,22 @@ lc_sumo_setup() {
   for opt in "${user_sumo_args[@]}"; do lc_bridge_load_args+=("--sumo-arg=$opt"); done
 }
 
+# lc_start_stack_process SUPERVISE LOGDIR KEY NAME PORT MAX_RESTARTS CMD...: starts CMD (under supervise.sh when
+# SUPERVISE=1), output to LOGDIR/KEY.log, the running pid in LOGDIR/KEY.pid; sets lc_last_pid.
+lc_start_stack_process() {
+  local supervise="$1" logs="$2" key="$3" name="$4" port="$5" max_restarts="$6"
+  shift 6
+  if [ "$supervise" = 1 ]; then
+    : >"$logs/$key.log"
+    lc_start "" "$lc_root/launch_scripts/supervise.sh" --name "$name" --port "$port" \
+      --log "$logs/$key.log" --supervisor-log "$logs/supervisor.log" --pid-file "$logs/$key.pid" \
+      --max-restarts-per-min "$max_restarts" -- "$@"
+  else
+    lc_start "$logs/$key.log" "$@"
+    echo "$lc_last_pid" >"$logs/$key.pid"
+  fi
+}
+
 # lc_start_stack LOGDIR GUI BRIDGE_ARGS_NAME SUMO_ARGS_NAME: starts sumo (sumo-gui when GUI=1) on a free
 # TraCI port and a bridge on a free port, waits for both to listen, and sets lc_stack_bridge_port.
 # BRIDGE_ARGS_NAME / SUMO_ARGS_NAME name arrays of extra arguments. Both processes are stopped on exit.
@@ -80,30 +96,14 @@ lc_start_stack() {
   mkdir -p "$logs"
   sumo_port="$(lc_free_port)"
   local sumo_cmd=("$sumo_binary" -c "$sumocfg" --remote-port "$sumo_port" "${gui_args[@]}" "${extra_sumo_args[@]}")
-  if [ "$supervise" = 1 ]; then
-    : >"$logs/sumo.log"
-    lc_start "" "$lc_root/launch_scripts/supervise.sh" --name "$sumo_binary" --port "$sumo_port" \
-      --log "$logs/sumo.log" --supervisor-log "$logs/supervisor.log" --pid-file "$logs/sumo.pid" \
-      --max-restarts-per-min "$max_restarts" -- "${sumo_cmd[@]}"
-  else
-    lc_start "$logs/sumo.log" "${sumo_cmd[@]}"
-    echo "$lc_last_pid" >"$logs/sumo.pid"
-  fi
+  lc_start_stack_process "$supervise" "$logs" sumo "$sumo_binary" "$sumo_port" "$max_restarts" "${sumo_cmd[@]}"
   sumo_pid=$lc_last_pid
   lc_wait_listening "$sumo_port" "$sumo_pid" 30 "$sumo_binary" "$logs/sumo.log"
   bridge_port="$(lc_free_port)"
   while [ "$bridge_port" = "$sumo_port" ]; do bridge_port="$(lc_free_port)"; done
   local bridge_cmd=("$bridge_bin" --sumo-port "$sumo_port" --port "$bridge_port" --work-dir "$logs/bridge_work"
     --sumo-log "$logs/sumo.log" --sumo-reconnect-timeout-s "$reconnect_s" "${load_args[@]}" "${extra_bridge_args[@]}")
-  if [ "$supervise" = 1 ]; then
-    : >"$logs/bridge.log"
-    lc_start "" "$lc_root/launch_scripts/supervise.sh" --name traci_bridge --port "$bridge_port" \
-      --log "$logs/bridge.log" --supervisor-log "$logs/supervisor.log" --pid-file "$logs/bridge.pid" \
-      --max-restarts-per-min "$max_restarts" -- "${bridge_cmd[@]}"
-  else
-    lc_start "$logs/bridge.log" "${bridge_cmd[@]}"
-    echo "$lc_last_pid" >"$logs/bridge.pid"
-  fi
+  lc_start_stack_process "$supervise" "$logs" bridge traci_bridge "$bridge_port" "$max_restarts" "${bridge_cmd[@]}"
   bridge_pid=$lc_last_pid
   lc_wait_listening "$bridge_port" "$bridge_pid" 60 traci_bridge "$logs/bridge.log"
   if [ "$supervise" = 1 ]; then

@@ -75,7 +75,6 @@ TraciConnectionConfig connection_config(const SumoEnvConfig& c) {
 struct SumoEnvironment::Impl {
   SumoEnvConfig config;              // as given
   std::unique_ptr<TraciConnection> conn;  // the libtraci connection (reconnected after SUMO was lost)
-  std::string sumo_version;          // as SUMO reported it on the first connect
   bool active = false;               // an episode is running (reset done, not ended)
   ResetParams params;                // the running episode's parameters
   double episode_start_s = 0.0;      // sim time of the reset observation, s
@@ -115,8 +114,7 @@ SumoEnvironment::~SumoEnvironment() {
 void SumoEnvironment::connect() {
   std::signal(SIGPIPE, SIG_IGN);
   impl_->conn->connect(impl_->config.connect_retries);
-  impl_->sumo_version = impl_->conn->sumo_version();
-  spdlog::info("connected to {} at {}", impl_->sumo_version, impl_->conn->where());
+  spdlog::info("connected to {} at {}", impl_->conn->sumo_version(), impl_->conn->where());
 }
 
 void SumoEnvironment::close() {
@@ -128,7 +126,7 @@ void SumoEnvironment::request_stop() { impl_->conn->request_stop(); }
 
 EnvSpec SumoEnvironment::spec() const {
   EnvSpec s;
-  s.sumo_version = impl_->sumo_version.empty() ? impl_->conn->sumo_version() : impl_->sumo_version;
+  s.sumo_version = impl_->conn->sumo_version();
   s.bridge_version = kBridgeVersion;
   s.sublane = impl_->config.sublane;
   s.road_length_m = impl_->config.layout.road_length_m;
