@@ -3,13 +3,13 @@
 # default 2: episodes are shared out), runs `agent eval`, writes eval.csv, eval.md, eval_episodes.csv,
 # traces/ and the episode plots into --out, and stops everything on exit or Ctrl-C.
 # Usage:
-#   launch_scripts/eval.sh [--policy LABEL=PATH ...] [--no-sumo-driver] [--out results] [--bridges 2]
+#   launch_scripts/eval.sh [--policy LABEL=PATH ...] [--no-sumo-driver | --sumo-driver-only] [--out results] [--bridges 2]
 #                          [--gui] [--gui-delay 100] [--sublane]
 #                          [agent eval args, e.g. --episodes 20 --densities 10,15,18] [-- sumo args...]
 #   --gui        one bridge over sumo-gui, its view following the ego; --gui-delay: sumo-gui's --delay (default 100, see train.sh)
 #   sumo args    hold for every episode (SUMO's command line and the bridge's load on every reset)
 # Without --policy it evaluates the committed policies in results/policies/ (pasac_pidlag_shield_rcoll_blind,
-# pasac_pidlag_shield, pasac_shield, pasac_pidlag, pasac: those present).
+# pasac_pidlag_shield, pasac_shield, pasac_pidlag, pasac: those present); --sumo-driver-only evaluates SUMO's driver alone.
 set -euo pipefail
 here="$(dirname "${BASH_SOURCE[0]}")"
 source "$here/lib.sh"
@@ -20,6 +20,7 @@ gui=0
 sumo_driver=1
 out="$lc_root/results"
 policies=()
+committed=1
 bridge_args=()
 sumo_args=()
 eval_args=()
@@ -27,6 +28,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --policy) policies+=("$2"); shift ;;
     --no-sumo-driver) sumo_driver=0 ;;
+    --sumo-driver-only) sumo_driver=1; committed=0 ;;
     --out) out="$2"; shift ;;
     --bridges) bridges="$2"; shift ;;
     --gui) gui=1; bridges=1 ;;
@@ -39,7 +41,7 @@ while [ $# -gt 0 ]; do
   shift
 done
 [[ "$bridges" =~ ^[1-8]$ ]] || lc_die "--bridges must be 1..8, got '$bridges'"
-if [ ${#policies[@]} -eq 0 ]; then
+if [ ${#policies[@]} -eq 0 ] && [ "$committed" = 1 ]; then
   for name in pasac_pidlag_shield_rcoll_blind pasac_pidlag_shield pasac_shield pasac_pidlag pasac; do
     f="$lc_root/results/policies/$name.lcp"
     if [ -f "$f" ]; then policies+=("$name=$f"); fi

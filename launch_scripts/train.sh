@@ -2,8 +2,9 @@
 # Trains PASAC-PIDLag (default) or PASAC with the paper's settings: starts SUMO + traci_bridge (one pair per
 # --bridges), runs `agent train`, stops everything on exit or Ctrl-C (the agent saves a checkpoint first).
 # Usage:
-#   launch_scripts/train.sh [--algorithm pasac_pidlag|pasac] [--quick] [--shield] [--bridges 1] [--gui]
-#                           [--gui-delay 100] [--sublane] [agent train args...] [-- sumo args...]
+#   launch_scripts/train.sh [--algorithm pasac_pidlag|pasac] [--config FILE] [--quick] [--shield] [--bridges 1]
+#                           [--gui] [--gui-delay 100] [--sublane] [agent train args...] [-- sumo args...]
+#   --config     the agent config file (default configs/<algorithm>.toml; its agent.algorithm decides)
 #   --gui        sumo-gui: its view follows the ego (orange while the TTC cost is 1, a cyan ring on a lane change)
 #   --gui-delay  sumo-gui's --delay (default 100: 10 ms per 0.1 s step, 10x real time; 1000: real time; 0: flat out)
 #   sumo args    hold for every episode (SUMO's command line and the bridge's load on every reset)
@@ -26,12 +27,14 @@ bridge_args=()
 sumo_args=()
 agent_args=()
 run_name=""
+config=""
 runs_dir="$lc_root/runs"
 resume=""
 seed=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --algorithm) algorithm="$2"; shift ;;
+    --config) lc_require_value "$@"; config="$2"; shift ;;
     --bridges) bridges="$2"; shift ;;
     --gui) gui=1 ;;
     --gui-delay) lc_require_value "$@"; LC_GUI_DELAY_MS="$2"; shift ;;
@@ -43,13 +46,15 @@ while [ $# -gt 0 ]; do
     --resume) resume="$2"; shift ;;
     --seed) seed="$2"; shift ;;
     --) shift; sumo_args=("$@"); break ;;
-    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     *) agent_args+=("$1") ;;
   esac
   shift
 done
 case "$algorithm" in pasac|pasac_pidlag) ;; *) lc_die "--algorithm must be pasac or pasac_pidlag, got '$algorithm'" ;; esac
 [[ "$bridges" =~ ^[1-8]$ ]] || lc_die "--bridges must be 1..8, got '$bridges'"
+config="${config:-$lc_root/configs/$algorithm.toml}"
+[ -f "$config" ] || lc_die "--config $config: no such file"
 
 lc_ensure_built
 agent_pid=""
@@ -68,7 +73,7 @@ cmd=("$(lc_build_dir)/bin/agent" train "${lc_stack_bridge_flags[@]}")
 if [ -n "$resume" ]; then
   cmd+=(--resume "$resume")
 else
-  cmd+=(--config "$lc_root/configs/$algorithm.toml" --seed "$seed" --runs-dir "$(dirname "$run_dir")" --run-name "$(basename "$run_dir")")
+  cmd+=(--config "$config" --seed "$seed" --runs-dir "$(dirname "$run_dir")" --run-name "$(basename "$run_dir")")
 fi
 if [ "$quick" = 1 ]; then cmd+=(--total-steps 20000 --set agent.learning_starts=2000); fi
 cmd+=("${agent_args[@]}")

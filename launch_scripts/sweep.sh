@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Sweeps of trainings + evaluations (configurations x seeds), here or on a Slurm cluster; see sweep/README.md.
+# Usage:
+#   launch_scripts/sweep.sh run SWEEP_FILE --local N        N runs at a time on this machine; run again to continue
+#   launch_scripts/sweep.sh run SWEEP_FILE --slurm [--partition P --time T --cpus-per-task C --mem M
+#                                                   --max-parallel K --dry-run]   one Slurm job array
+#   launch_scripts/sweep.sh status SWEEP_FILE               one line per run
+#   launch_scripts/sweep.sh collect SWEEP_FILE [--out DIR]  eval.csv, summary.csv/.md (95 % bootstrap), curves
+#   launch_scripts/sweep.sh list SWEEP_FILE                 the runs the file expands to
+# Example: launch_scripts/sweep.sh run sweep/examples/tiny.toml --local 2
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+export SUMO_HOME="${SUMO_HOME:-/usr/share/sumo}"
+# Debian's Python 3.11 (tomllib, matplotlib); LC_PYTHON picks another one, e.g. on a cluster.
+exec "${LC_PYTHON:-/usr/bin/python3}" "$root/sweep/sweep.py" "$@"

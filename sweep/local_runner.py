@@ -1,0 +1,83 @@
+"""`sweep.sh run --local N`: the sweep's unfinished runs on this machine, N at a time.
+
+Each run is a task (run_task.py) in a session of its own, with its own SUMO + bridge stacks on free
+ports. Ctrl-C (or SIGTERM) stops starting runs and passes SIGINT to the running ones: their trainings
+save a checkpoint and the next `run` resumes them. Finished runs are never run again.
+"""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import run_state
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def unfinished_runs(sweep):
+    """The runs whose state is not done, in the sweep file's order (SUMO's driver last: it needs no training)."""
+    todo = [r for r in sweep.runs if run_state.read_state(sweep, r).get("state") != run_state.DONE]
+    return [r for r in todo if r.kind == "policy"] + [r for r in todo if r.kind != "policy"]
+
+
+def say(message):
+    print(f"[{time.strftime('%Y-%m-%d %H:%M:%S')}] [sweep] {message}", flush=True)
+
+
+def run_local(sweep, parallel):
+    """Runs the unfinished runs, `parallel` at a time; returns 0 when all are done, 130 when stopped, 1 on failures."""
+    for r in sweep.runs:
+        run_state.prepare_run(sweep, r)
+    todo = unfinished_runs(sweep)
+    finished = len(sweep.runs) - len(todo)
+    say(f"{sweep.name}: {len(sweep.runs)} runs, {finished} done already, {len(todo)} to run, {parallel} at a time "
+        f"(folder {sweep.out_dir})")
+    running = {}  # pid -> (Popen, Run, start time)
+    failed, interrupted = [], []
+    stop = {"requested": False}
+
+    def on_signal(signum, _frame):
+        if not stop["requested"]:
+            say(f"{signal.Signals(signum).name}: stopping; the running trainings save a checkpoint")
+        stop["requested"] = True
+        for proc, _run, _t in running.values():
+            if proc.poll() is None:
+                os.kill(proc.pid, signal.SIGINT)
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    queue = list(todo)
+    while queue or running:
+        while queue and len(running) < parallel and not stop["requested"]:
+            run = queue.pop(0)
+            cmd = [sys.executable, os.path.join(HERE, "sweep.py"), "task", sweep.path, run.id]
+            proc = subprocess.Popen(cmd, start_new_session=True, stdin=subprocess.DEVNULL)
+            running[proc.pid] = (proc, run, time.time())
+            say(f"started {run.id} (log {os.path.join(run_state.run_dir(sweep, run), 'task.log')})")
+        if stop["requested"]:
+            queue = []
+        for pid, (proc, run, started) in list(running.items()):
+            code = proc.poll()
+            if code is None:
+                continue
+            del running[pid]
+            minutes = (time.time() - started) / 60
+            if code == 0:
+                say(f"{run.id} done after {minutes:.1f} min")
+            elif code == 130:
+                interrupted.append(run.id)
+                say(f"{run.id} interrupted after {minutes:.1f} min (resumes on the next run)")
+            else:
+                failed.append(run.id)
+                reason = run_state.read_state(sweep, run).get("reason", "")
+                say(f"{run.id} failed after {minutes:.1f} min (exit {code}): {reason}")
+        time.sleep(0.5)
+    left = len(unfinished_runs(sweep))
+    say(f"{len(sweep.runs) - left} of {len(sweep.runs)} runs done"
+        + (f"; failed: {', '.join(failed)}" if failed else "")
+        + (f"; interrupted: {', '.join(interrupted)}" if interrupted else "")
+        + ("; continue with the same command" if left else ""))
+    if stop["requested"] or interrupted:
+        return 130
+    return 1 if failed else 0

@@ -1,0 +1,105 @@
+#!/usr/bin/python3
+"""Sweeps: many trainings (configurations x seeds), each followed by its evaluation, on this machine or on a
+Slurm cluster, continued after any interruption with the same command; then one set of tables.
+
+usage (through launch_scripts/sweep.sh):
+  sweep.sh run SWEEP_FILE --local N          run the unfinished runs here, N at a time
+  sweep.sh run SWEEP_FILE --slurm [--partition P] [--time T] [--cpus-per-task C] [--mem M]
+                          [--max-parallel K] [--signal-lead-s S] [--sbatch-arg ARG ...] [--dry-run]
+                                             submit the unfinished runs as one Slurm job array
+  sweep.sh status SWEEP_FILE                 one line per run
+  sweep.sh collect SWEEP_FILE [--out DIR]    per-seed table, summaries with 95 % bootstrap intervals, curves
+  sweep.sh list SWEEP_FILE                   the runs the file expands to (id, config, --set overrides)
+The sweep file format: sweep/README.md.
+"""
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import run_state  # noqa: E402
+import sweep_file  # noqa: E402
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="sweep.sh", description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run or continue the sweep")
+    run.add_argument("sweep_file")
+    where = run.add_mutually_exclusive_group(required=True)
+    where.add_argument("--local", type=int, metavar="N", help="run here, N runs at a time (each with its own stacks)")
+    where.add_argument("--slurm", action="store_true", help="submit one Slurm job array, one task per run")
+    run.add_argument("--partition", help="Slurm partition (default: [slurm] partition, else the cluster's default)")
+    run.add_argument("--time", help="Slurm time limit per task, e.g. 2:00:00; tasks checkpoint and requeue before it")
+    run.add_argument("--cpus-per-task", type=int, help="Slurm CPUs per task (default: [slurm] cpus_per_task, 2)")
+    run.add_argument("--mem", help="Slurm memory per task, e.g. 4G")
+    run.add_argument("--max-parallel", type=int, help="at most this many tasks at once (sbatch --array=...%%K)")
+    run.add_argument("--signal-lead-s", type=int, default=120,
+                     help="with --time: seconds before the limit at which a task checkpoints and requeues (120)")
+    run.add_argument("--sbatch-arg", action="append", default=[], help="one more #SBATCH line, e.g. --sbatch-arg=--qos=long")
+    run.add_argument("--dry-run", action="store_true", help="with --slurm: print the batch script, submit nothing")
+    for name, text in (("status", "one line per run"), ("list", "the runs the file expands to")):
+        s = sub.add_parser(name, help=text)
+        s.add_argument("sweep_file")
+    col = sub.add_parser("collect", help="tables and curves from the evaluated runs")
+    col.add_argument("sweep_file")
+    col.add_argument("--out", help="output folder (default: <sweep folder>/collected)")
+    task = sub.add_parser("task", help="(internal) one run to its end: train or resume, then evaluate")
+    task.add_argument("sweep_file")
+    task.add_argument("run_id")
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        sweep = sweep_file.load(args.sweep_file)
+    except sweep_file.SweepFileError as e:
+        print(f"sweep: {e}", file=sys.stderr)
+        return 2
+    try:
+        if args.command == "list":
+            for r in sweep.runs:
+                print(f"{r.id}  {r.config or '(SUMO driver)'}  {' '.join(r.sets)}")
+            return 0
+        if args.command == "status":
+            import run_status
+            return run_status.print_status(sweep)
+        if args.command == "collect":
+            import collect
+            out = args.out or os.path.join(sweep.out_dir, "collected")
+            written = collect.collect(sweep.out_dir, out)
+            for path in written:
+                print(path)
+            return 0
+        if args.command == "task":
+            import run_task
+            return run_task.main(sweep, args.run_id)
+        if args.local is not None:
+            if args.local < 1:
+                print("sweep: --local N needs N >= 1", file=sys.stderr)
+                return 2
+            import local_runner
+            return local_runner.run_local(sweep, args.local)
+        import slurm_submit
+        defaults = sweep.slurm
+        options = {
+            "partition": args.partition if args.partition is not None else defaults["partition"],
+            "time": args.time if args.time is not None else defaults["time"],
+            "cpus_per_task": args.cpus_per_task or defaults["cpus_per_task"],
+            "mem": args.mem if args.mem is not None else defaults["mem"],
+            "max_parallel": args.max_parallel if args.max_parallel is not None else defaults["max_parallel"],
+            "signal_lead_s": args.signal_lead_s,
+            "extra": list(defaults["extra"]) + args.sbatch_arg,
+            "python": os.environ.get("LC_PYTHON", sys.executable),
+        }
+        return slurm_submit.submit(sweep, options, dry_run=args.dry_run)
+    except RuntimeError as e:
+        print(f"sweep: {e}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
