@@ -14,6 +14,7 @@ packages=(
   procps iproute2                      # ps, ss: used by the launch scripts
   xvfb zlib1g-dev                      # sumo-gui tests under a virtual display (label gui), their PNG reader
   clang libfuzzer-14-dev libclang-rt-14-dev  # libFuzzer targets (fuzz/)
+  slurm-wlm munge                      # single-node Slurm for sweeps (sweep/slurm/local_cluster.sh, label slurm)
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

@@ -1,0 +1,450 @@
+#!/usr/bin/python3
+"""Gathers a sweep's evaluations: a per-seed table, a per-controller summary with bootstrap intervals over
+seeds (beside the paper's numbers) and the training curves averaged over seeds.
+
+usage: /usr/bin/python3 sweep/collect.py SWEEP_DIR [--out DIR] [--controllers a,b,c] [--smooth 20]
+
+Reads SWEEP_DIR/runs/<run_id>/run.json ({"id", "label", "seed", "kind", ...}; seed null for SUMO's
+driver), <run_id>/state.json if any ({"state": ..., "reason": ...}), <run_id>/eval/eval.csv (agent eval's
+columns, one row per density) and <run_id>/train/ (episodes.csv, progress.csv).
+Writes into DIR (default SWEEP_DIR/collected):
+  eval.csv              one row per (controller, seed, density), the run's eval.csv values unchanged
+  summary.csv           per (controller, density): seeds, episode and collision totals, every metric's
+                        mean over seeds with a 95 % percentile bootstrap interval (seeds resampled)
+  summary.md            the summary as Markdown tables, one per density, with the paper's rows, and a
+                        list of the runs left out
+  training_curves.png   mean over seeds and min-max band of return, cost, lambda and collision rate
+Runs without eval/eval.csv, or whose state.json (written by the sweep tool) is not "done", are left out
+of the tables and listed. The tables need only the standard library; the curves need matplotlib and
+are skipped (and reported) without it.
+"""
+import argparse
+import csv
+import functools
+import json
+import math
+import os
+import random
+import sys
+
+EVAL_COLUMNS = ["density", "controller", "episodes", "avg_reward", "collision_rate", "avg_accel", "avg_speed",
+                "avg_jerk", "lane_changes"]  # agent eval's eval.csv header
+OUT_EVAL_COLUMNS = ["controller", "seed", "density", "episodes", "avg_reward", "collision_rate", "avg_accel",
+                    "avg_speed", "avg_jerk", "lane_changes"]  # collected eval.csv header
+METRICS = ["avg_reward", "collision_rate", "avg_accel", "avg_speed", "avg_jerk", "lane_changes"]  # summarised
+METRIC_TITLES = {"avg_reward": "avg reward", "collision_rate": "collision rate",
+                 "avg_accel": "avg accel (m/s^2)", "avg_speed": "avg speed (m/s)",
+                 "avg_jerk": "avg jerk (m/s^3)", "lane_changes": "lane changes"}  # summary.md headers
+BOOTSTRAP_RESAMPLES = 10_000  # resamples of the seeds per (controller, density)
+BOOTSTRAP_LEVEL = 0.95  # coverage of the percentile interval
+BOOTSTRAP_SEED = 20_240_101  # RNG seed of the resamples (mixed with the number of seeds)
+RUN_KINDS = ("policy", "sumo_driver")  # run.json kinds: a trained policy, SUMO's own driver
+HERE = os.path.dirname(os.path.abspath(__file__))  # sweep/, which also holds plot_seed_curves.py
+PAPER_RESULTS = os.path.join(HERE, "paper_results.csv")  # the paper's table (controller paper_*)
+
+
+class CollectError(RuntimeError):
+    """Bad sweep input: the message names the file and the problem."""
+
+
+class Run:
+    """One run of the sweep as run.json describes it."""
+
+    def __init__(self, run_id, label, seed, kind, path):
+        self.run_id = run_id  # folder name under runs/
+        self.label = label  # controller name in every table
+        self.seed = seed  # training seed (int), None for SUMO's driver
+        self.kind = kind  # "policy" or "sumo_driver"
+        self.path = path  # the run's folder
+
+    def eval_csv(self):
+        """Path of the run's evaluation table."""
+        return os.path.join(self.path, "eval", "eval.csv")
+
+    def state(self):
+        """The run's state.json as a dict ({} when the sweep tool has not written one)."""
+        path = os.path.join(self.path, "state.json")
+        if not os.path.exists(path):
+            return {}
+        try:
+            with open(path) as f:
+                state = json.load(f)
+        except (OSError, ValueError) as e:
+            raise CollectError(f"{path}: cannot read JSON: {e}") from None
+        if not isinstance(state, dict) or not isinstance(state.get("state"), str):
+            raise CollectError(f"{path}: expected an object with a 'state' string")
+        return state
+
+    def train_dir(self):
+        """Path of the run's training folder."""
+        return os.path.join(self.path, "train")
+
+
+def read_run(run_dir):
+    """Parses <run_dir>/run.json into a Run, raising CollectError on a malformed file."""
+    path = os.path.join(run_dir, "run.json")
+    try:
+        with open(path) as f:
+            meta = json.load(f)
+    except (OSError, ValueError) as e:
+        raise CollectError(f"{path}: cannot read JSON: {e}") from None
+    if not isinstance(meta, dict):
+        raise CollectError(f"{path}: expected a JSON object, got {type(meta).__name__}")
+    for key in ("id", "label", "kind"):
+        if not isinstance(meta.get(key), str) or not meta[key]:
+            raise CollectError(f"{path}: '{key}' must be a non-empty string, got {meta.get(key)!r}")
+    if meta["id"] != os.path.basename(os.path.normpath(run_dir)):
+        raise CollectError(f"{path}: 'id' is {meta['id']!r} but the folder is {os.path.basename(run_dir)!r}")
+    if meta["kind"] not in RUN_KINDS:
+        raise CollectError(f"{path}: 'kind' must be one of {', '.join(RUN_KINDS)}, got {meta['kind']!r}")
+    seed = meta.get("seed")
+    if meta["kind"] == "sumo_driver":
+        if seed is not None:
+            raise CollectError(f"{path}: a sumo_driver run has seed null, got {seed!r}")
+    elif not isinstance(seed, int) or isinstance(seed, bool):
+        raise CollectError(f"{path}: 'seed' must be an integer for kind {meta['kind']!r}, got {seed!r}")
+    if "," in meta["label"] or "|" in meta["label"]:
+        raise CollectError(f"{path}: 'label' may not contain ',' or '|', got {meta['label']!r}")
+    return Run(meta["id"], meta["label"], seed, meta["kind"], run_dir)
+
+
+def read_runs(sweep_dir):
+    """Every run under <sweep_dir>/runs/ (sorted by folder name) and the folders without run.json."""
+    runs_dir = os.path.join(sweep_dir, "runs")
+    if not os.path.isdir(runs_dir):
+        raise CollectError(f"{runs_dir}: no such folder (expected <sweep_dir>/runs/<run_id>/run.json)")
+    runs, without_meta = [], []
+    for name in sorted(os.listdir(runs_dir)):
+        run_dir = os.path.join(runs_dir, name)
+        if not os.path.isdir(run_dir):
+            continue
+        if not os.path.exists(os.path.join(run_dir, "run.json")):
+            without_meta.append(name)
+            continue
+        runs.append(read_run(run_dir))
+    seen = {}
+    for run in runs:
+        key = (run.label, run.seed)
+        if key in seen:
+            raise CollectError(f"runs {seen[key]!r} and {run.run_id!r} both have label {run.label!r} and seed "
+                               f"{run.seed!r}")
+        seen[key] = run.run_id
+    return runs, without_meta
+
+
+def parse_number(text, path, line, column, integer=False):
+    """A finite number from a CSV cell, raising CollectError that names the file, line and column."""
+    try:
+        value = int(text) if integer else float(text)
+    except (TypeError, ValueError):
+        raise CollectError(f"{path}:{line}: column {column!r}: not a{'n integer' if integer else ' number'}: "
+                           f"{text!r}") from None
+    if not math.isfinite(value):
+        raise CollectError(f"{path}:{line}: column {column!r}: not finite: {text!r}")
+    return value
+
+
+def density_text(value):
+    """Canonical text of a density in veh/km (15.0 -> "15")."""
+    return format(value, "g")
+
+
+def read_eval(path):
+    """The rows of one run's eval.csv as dicts (values as text, density canonical), checked."""
+    try:
+        with open(path, newline="") as f:
+            reader = csv.reader(f)
+            header = next(reader, None)
+            body = list(reader)
+    except OSError as e:
+        raise CollectError(f"{path}: cannot read: {e}") from None
+    if header != EVAL_COLUMNS:
+        raise CollectError(f"{path}: header must be {','.join(EVAL_COLUMNS)}, got {','.join(header or [])}")
+    rows, densities = [], set()
+    for line, cells in enumerate(body, start=2):
+        if not cells:
+            continue
+        if len(cells) != len(EVAL_COLUMNS):
+            raise CollectError(f"{path}:{line}: {len(cells)} cells, expected {len(EVAL_COLUMNS)}")
+        row = dict(zip(EVAL_COLUMNS, cells))
+        density = parse_number(row["density"], path, line, "density")
+        row["density"] = density_text(density)
+        if row["density"] in densities:
+            raise CollectError(f"{path}:{line}: density {row['density']} appears twice")
+        densities.add(row["density"])
+        if parse_number(row["episodes"], path, line, "episodes", integer=True) <= 0:
+            raise CollectError(f"{path}:{line}: column 'episodes' must be positive, got {row['episodes']!r}")
+        for metric in METRICS:
+            parse_number(row[metric], path, line, metric)
+        rate = float(row["collision_rate"])
+        if not 0.0 <= rate <= 1.0:
+            raise CollectError(f"{path}:{line}: column 'collision_rate' must be in [0, 1], "
+                               f"got {row['collision_rate']!r}")
+        rows.append(row)
+    controllers = sorted({r["controller"] for r in rows})
+    if len(controllers) > 1:
+        raise CollectError(f"{path}: holds controllers {', '.join(controllers)}; a run's eval.csv holds one")
+    return rows
+
+
+def gather(sweep_dir):
+    """Reads the sweep: (per-seed rows in OUT_EVAL_COLUMNS, runs, runs left out as (run_id, reason))."""
+    runs, without_meta = read_runs(sweep_dir)
+    skipped = [(name, "no run.json") for name in without_meta]
+    rows = []
+    for run in runs:
+        path = run.eval_csv()
+        state = run.state()
+        if state and state["state"] != "done":  # an evaluation under way or cut short has a partial eval.csv
+            reason = f"not evaluated (state: {state['state']}"
+            skipped.append((run.run_id, reason + (f": {state['reason']})" if state.get("reason") else ")")))
+            continue
+        if not os.path.exists(path):
+            skipped.append((run.run_id, "not evaluated (no eval/eval.csv)"))
+            continue
+        eval_rows = read_eval(path)
+        if not eval_rows:
+            skipped.append((run.run_id, "not evaluated (eval/eval.csv has no rows)"))
+            continue
+        for r in eval_rows:
+            out = {k: r[k] for k in OUT_EVAL_COLUMNS if k in r}
+            out["controller"] = run.label
+            out["seed"] = "" if run.seed is None else str(run.seed)
+            rows.append(out)
+    rows.sort(key=row_order)
+    return rows, runs, skipped
+
+
+def row_order(row):
+    """Sort key of a per-seed row: controller, seed (empty first, then numeric), density (numeric)."""
+    seed = row["seed"]
+    return row["controller"], (seed != "", int(seed) if seed else 0), float(row["density"])
+
+
+def mean_of(values):
+    """Mean of a non-empty list, exact for equal values and clamped into [min, max]."""
+    low, high = min(values), max(values)
+    if low == high:
+        return low
+    return min(max(math.fsum(values) / len(values), low), high)
+
+
+def quantile(sorted_values, q):
+    """The q-quantile (0..1) of sorted values, interpolated linearly between order statistics."""
+    position = q * (len(sorted_values) - 1)
+    below = math.floor(position)
+    above = min(below + 1, len(sorted_values) - 1)
+    weight = position - below
+    return sorted_values[below] + weight * (sorted_values[above] - sorted_values[below])
+
+
+@functools.lru_cache(maxsize=64)
+def resample_draws(n, rng_seed=BOOTSTRAP_SEED, resamples=BOOTSTRAP_RESAMPLES):
+    """The bootstrap's resamples of n seeds: `resamples` tuples of n indices drawn with replacement, fixed
+    by (n, rng_seed), so a cell's interval depends on its own values only."""
+    rng = random.Random(rng_seed * 1_000_003 + n)
+    indices = range(n)
+    return tuple(tuple(rng.choices(indices, k=n)) for _ in range(resamples))
+
+
+def bootstrap_intervals(columns, rng_seed=BOOTSTRAP_SEED, resamples=BOOTSTRAP_RESAMPLES, level=BOOTSTRAP_LEVEL):
+    """Percentile bootstrap intervals (lo, hi) of the mean of each column; all columns are resampled with
+    the same draws of seeds (rows), so the columns stay paired. Columns are equally long, non-empty."""
+    n = len(columns[0])
+    if n == 0 or any(len(c) != n for c in columns):
+        raise ValueError("bootstrap_intervals needs non-empty columns of equal length")
+    draws = resample_draws(n, rng_seed, resamples)
+    tail = (1.0 - level) / 2.0
+    intervals = []
+    for column in columns:
+        low, high = min(column), max(column)
+        if low == high:
+            intervals.append((low, low))
+            continue
+        pick = column.__getitem__
+        sample = sorted([sum(map(pick, draw)) / n for draw in draws])
+        lo = min(max(quantile(sample, tail), low), high)
+        hi = min(max(quantile(sample, 1.0 - tail), low), high)
+        intervals.append((lo, hi))
+    return intervals
+
+
+def bootstrap_interval(values, rng_seed=BOOTSTRAP_SEED, resamples=BOOTSTRAP_RESAMPLES, level=BOOTSTRAP_LEVEL):
+    """Percentile bootstrap interval (lo, hi) of the mean of one list of values, reproducible by rng_seed."""
+    return bootstrap_intervals([list(values)], rng_seed, resamples, level)[0]
+
+
+def summarise(rows):
+    """Per (controller, density) summary dicts, sorted by density then controller."""
+    cells = {}
+    for r in rows:
+        cells.setdefault((r["controller"], r["density"]), []).append(r)
+    summary = []
+    for (controller, density), group in cells.items():
+        columns = [[float(r[m]) for r in group] for m in METRICS]
+        intervals = bootstrap_intervals(columns)
+        s = {"controller": controller, "density": density, "seeds": len(group),
+             "episodes_total": sum(int(r["episodes"]) for r in group),
+             "collisions_total": sum(round(float(r["collision_rate"]) * int(r["episodes"])) for r in group)}
+        for metric, column, (lo, hi) in zip(METRICS, columns, intervals):
+            s[f"{metric}_mean"], s[f"{metric}_lo"], s[f"{metric}_hi"] = mean_of(column), lo, hi
+        summary.append(s)
+    summary.sort(key=lambda s: (float(s["density"]), s["controller"]))
+    return summary
+
+
+def summary_columns():
+    """Header of summary.csv."""
+    columns = ["controller", "density", "seeds", "episodes_total", "collisions_total"]
+    for metric in METRICS:
+        columns += [f"{metric}_mean", f"{metric}_lo", f"{metric}_hi"]
+    return columns
+
+
+def number_text(value):
+    """A value as text for summary.csv (floats exactly, as Python's shortest round-trip form)."""
+    return value if isinstance(value, (int, str)) else repr(value)
+
+
+def read_paper_results(path=PAPER_RESULTS):
+    """The paper's table rows: dicts with controller, density, the metrics (floats) and note."""
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    for line, r in enumerate(rows, start=2):
+        r["density"] = density_text(parse_number(r["density"], path, line, "density"))
+        for metric in METRICS:
+            r[metric] = parse_number(r[metric], path, line, metric)
+    return rows
+
+
+def metric_text(metric, value):
+    """A metric value as summary.md shows it (collision rate in %)."""
+    if metric == "collision_rate":
+        return f"{100.0 * value:.2f}%"
+    digits = {"avg_reward": 4, "avg_accel": 3, "avg_speed": 2, "avg_jerk": 3, "lane_changes": 1}[metric]
+    return f"{value:.{digits}f}"
+
+
+def markdown(summary, paper_rows, skipped, notes):
+    """summary.md's text: a table per density (ours, then the paper's), then the collect section."""
+    lines = ["# Sweep results", "",
+             "Each cell: the mean over seeds [95 % percentile bootstrap interval of the mean, "
+             f"{BOOTSTRAP_RESAMPLES:,} resamples of the seeds]. Collisions and episodes: totals over all seeds. "
+             "One seed: its value alone. Lane changes: per seed's evaluation, all its episodes. "
+             "Rows `paper_*`: the paper's table.", ""]
+    header = ["controller", "seeds", "collisions / episodes"] + [METRIC_TITLES[m] for m in METRICS]
+    densities = sorted({s["density"] for s in summary} | {p["density"] for p in paper_rows}, key=float)
+    for density in densities:
+        lines += [f"## {density} veh/km", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        for s in (s for s in summary if s["density"] == density):
+            cells = [s["controller"], str(s["seeds"]), f"{s['collisions_total']} / {s['episodes_total']}"]
+            for m in METRICS:
+                mean, lo, hi = (metric_text(m, s[f"{m}_{part}"]) for part in ("mean", "lo", "hi"))
+                cells.append(mean if s["seeds"] == 1 else f"{mean} [{lo}, {hi}]")
+            lines.append("| " + " | ".join(cells) + " |")
+        footnotes = []
+        for p in (p for p in paper_rows if p["density"] == density):
+            cells = [p["controller"], "paper", ""] + [metric_text(m, p[m]) for m in METRICS]
+            lines.append("| " + " | ".join(cells) + " |")
+            if p.get("note"):
+                footnotes.append(f"{p['controller']}: {p['note']}.")
+        lines += [""] + ([" ".join(footnotes), ""] if footnotes else [])
+    lines += ["## collect", ""]
+    if skipped:
+        lines += ["Runs left out of the tables:", ""] + [f"- `{run_id}`: {reason}" for run_id, reason in skipped]
+    else:
+        lines.append("Every run is evaluated.")
+    lines += [""] + [f"- {n}" for n in notes] + ([""] if notes else [])
+    return "\n".join(lines)
+
+
+def write_csv(path, columns, rows):
+    """Writes dict rows under a header, via a temporary file so a reader never sees half a file."""
+    tmp = path + ".tmp"
+    with open(tmp, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(columns)
+        for r in rows:
+            w.writerow([number_text(r[c]) for c in columns])
+    os.replace(tmp, path)
+
+
+def write_text(path, text):
+    """Writes a text file via a temporary file."""
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20):
+    """Writes eval.csv, summary.csv, summary.md and training_curves.png into out_dir; returns their paths.
+    controllers: labels to plot (None: all); the tables always hold every evaluated run."""
+    rows, runs, skipped = gather(sweep_dir)
+    labels = {r.label for r in runs}
+    unknown = [c for c in controllers or [] if c not in labels]
+    if unknown:
+        raise CollectError(f"--controllers: no run has label {', '.join(unknown)} "
+                           f"(labels: {', '.join(sorted(labels))})")
+    os.makedirs(out_dir, exist_ok=True)
+    written = []
+    path = os.path.join(out_dir, "eval.csv")
+    write_csv(path, OUT_EVAL_COLUMNS, rows)
+    written.append(path)
+    summary = summarise(rows)
+    path = os.path.join(out_dir, "summary.csv")
+    write_csv(path, summary_columns(), summary)
+    written.append(path)
+
+    notes = []
+    png = os.path.join(out_dir, "training_curves.png")
+    if HERE not in sys.path:
+        sys.path.insert(0, HERE)
+    try:
+        import plot_seed_curves
+    except ModuleNotFoundError as e:
+        if e.name not in ("matplotlib", "numpy"):
+            raise
+        plot_seed_curves = None
+        notes.append(f"training curves not drawn: {e}")
+    if plot_seed_curves is not None:
+        try:
+            plotted, missing = plot_seed_curves.plot_runs(runs, png, controllers, smooth_episodes)
+        except ValueError as e:
+            raise CollectError(str(e)) from None
+        notes += [f"`{run_id}`: no training curve ({reason})" for run_id, reason in missing]
+        if plotted:
+            written.append(png)
+        else:
+            notes.append("training curves not drawn: no run has a train/episodes.csv")
+    path = os.path.join(out_dir, "summary.md")
+    write_text(path, markdown(summary, read_paper_results(), skipped, notes))
+    written.insert(2, path)
+    for run_id, reason in skipped:
+        print(f"collect: {run_id}: {reason}", file=sys.stderr)
+    return written
+
+
+def main(argv=None):
+    """Command line: collect.py SWEEP_DIR [--out DIR] [--controllers a,b] [--smooth N]."""
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("sweep_dir", help="the sweep folder (holds runs/<run_id>/)")
+    p.add_argument("--out", help="output folder (default SWEEP_DIR/collected)")
+    p.add_argument("--controllers", help="comma-separated labels to plot (default: all)")
+    p.add_argument("--smooth", type=int, default=20, help="moving-average window of the curves, in episodes")
+    a = p.parse_args(argv)
+    if a.smooth < 1:
+        p.error(f"--smooth must be at least 1, got {a.smooth}")
+    controllers = [c for c in a.controllers.split(",") if c] if a.controllers else None
+    try:
+        written = collect(a.sweep_dir, a.out or os.path.join(a.sweep_dir, "collected"), controllers, a.smooth)
+    except CollectError as e:
+        print(f"collect: error: {e}", file=sys.stderr)
+        return 1
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,11 @@
+# sweep/collect.py and sweep/plot_seed_curves.py (label python): tables, bootstrap intervals and curves over
+# sweep folders the test builds, and over the committed results/ in a sweep layout. No SUMO needed.
+set(LC_TEST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy that runs the python/ package tests")
+add_test(NAME sweep_collect COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_collect.py)
+set_tests_properties(sweep_collect PROPERTIES LABELS "python" TIMEOUT 240)
+# A tiny sweep run with `sweep.sh run --local 2`, stopped with SIGINT and continued (real SUMO; label sumo).
+add_test(NAME sweep_local COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_local.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(sweep_local PROPERTIES LABELS "sumo;sweep" TIMEOUT 600)
+# The same tiny sweep as a job array on a single-node Slurm started by the test (label slurm; as root).
+add_test(NAME sweep_slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_slurm.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(sweep_slurm PROPERTIES LABELS "slurm;sumo;sweep" TIMEOUT 1200)

@@ -1,0 +1,461 @@
+"""sweep/collect.py and sweep/plot_seed_curves.py over sweep folders built in a temporary directory, and
+over one assembled from the committed results/ (real runs and their evaluation)."""
+import contextlib
+import csv
+import filecmp
+import io
+import json
+import math
+import os
+import random
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "sweep"))
+import collect  # noqa: E402
+import plot_seed_curves  # noqa: E402
+
+EVAL_HEADER = "density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes"
+EPISODES_HEADER = ("episode,global_step,bridge,seed,length,return,train_return,cost,collided,truncated,"
+                   "lane_changes,avg_speed_mps,wall_time_s")
+
+
+def write_run(sweep, run_id, label, seed, evals=None, controller=None, train_shape=None, level=1.0):
+    """One run folder: run.json; eval/eval.csv from {density: (episodes, reward, rate, accel, speed, jerk,
+    changes)} unless evals is None; train/ with 60 episodes whose return climbs as train_shape(step), and
+    whose cost, collisions and lambda scale with level."""
+    run_dir = os.path.join(sweep, "runs", run_id)
+    os.makedirs(run_dir)
+    kind = "sumo_driver" if seed is None else "policy"
+    meta = {"id": run_id, "label": label, "seed": seed, "kind": kind}
+    if kind == "policy":
+        meta.update(config="configs/pasac_pidlag.toml", set=["agent.total_steps=6000"])
+    with open(os.path.join(run_dir, "run.json"), "w") as f:
+        json.dump(meta, f)
+    if evals is not None:
+        os.makedirs(os.path.join(run_dir, "eval"))
+        with open(os.path.join(run_dir, "eval", "eval.csv"), "w") as f:
+            f.write(EVAL_HEADER + "\n")
+            for density, values in evals.items():
+                f.write(",".join([str(density), controller or label] + [repr(v) for v in values]) + "\n")
+    if train_shape is not None:
+        train = os.path.join(run_dir, "train")
+        os.makedirs(train)
+        with open(os.path.join(train, "episodes.csv"), "w") as f:
+            f.write(EPISODES_HEADER + "\n")
+            for j in range(60):
+                step = 100 * (j + 1)
+                f.write(f"{j},{step},127.0.0.1:1,{j},100,{train_shape(step)},0,{level * max(0, 30 - j)},"
+                        f"{int(j < 20 * level)},0,1,10,0.1\n")
+        with open(os.path.join(train, "progress.csv"), "w") as f:
+            f.write("global_step,charts/episodic_return,lagrangian/lambda\n")
+            for step in range(1000, 6001, 1000):
+                f.write(f"{step},0,{0.01 * level * (1 + (seed or 0) / 10) * step / 1000}\n")
+    return run_dir
+
+
+def read_rows(path):
+    """A CSV file's rows as lists of cells."""
+    with open(path, newline="") as f:
+        return list(csv.reader(f))
+
+
+def read_dicts(path):
+    """A CSV file's rows as dicts by header."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def read_text(path):
+    """A text file's content."""
+    with open(path) as f:
+        return f.read()
+
+
+def quiet_collect(*args, **kwargs):
+    """collect.collect with its report on stderr captured; returns (written paths, stderr text)."""
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        written = collect.collect(*args, **kwargs)
+    return written, err.getvalue()
+
+
+def metric_values(rng):
+    """Random but plausible eval metrics of one seed at one density (400 episodes)."""
+    return (400, rng.uniform(-0.1, 0.1), rng.randrange(0, 20) / 400, rng.uniform(0.09, 0.13),
+            rng.uniform(14, 15.2), rng.uniform(0.4, 2.5), rng.randrange(120, 230))
+
+
+class TempDirTest(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="collect_test_")
+        self.addCleanup(shutil.rmtree, self.tmp)
+        self.sweep = os.path.join(self.tmp, "sweep")
+
+    def standard_sweep(self):
+        """Two policy labels with seeds 1, 2, 10 (one seed of b unevaluated) and SUMO's driver."""
+        rng = random.Random(7)
+        for label, shift, level in (("b_pidlag", 0.0, 1.0), ("a_pasac", 500.0, 2.0)):
+            for seed in (1, 2, 10):
+                evaluated = not (label == "b_pidlag" and seed == 2)
+                write_run(self.sweep, f"{label}_s{seed}", label, seed,
+                          {d: metric_values(rng) for d in (18, 10, 15)} if evaluated else None,
+                          train_shape=lambda s, k=seed, c=shift: -20000 * math.exp(-s / 800) + c + 3 * k,
+                          level=level)
+        write_run(self.sweep, "sumo", "sumo", None, {d: metric_values(rng) for d in (10, 15, 18)})
+
+
+class BootstrapTest(unittest.TestCase):
+    def test_interval_holds_the_mean_and_lies_within_the_seeds(self):
+        rng = random.Random(3)
+        data = [[0.0, 1.0], [0.0, 0.0, 0.0, 0.0, 1.0], [0.0025, 0.005, 0.04], [14.2, 14.9, 15.1, 14.3, 14.8],
+                [-40000.0, 3.0, 5.0, 4.0], [0.1, 0.1, 0.2]]
+        data += [[rng.gauss(0, 1) for _ in range(rng.randrange(2, 12))] for _ in range(20)]
+        for values in data:
+            lo, hi = collect.bootstrap_interval(values)
+            mean = collect.mean_of(values)
+            self.assertLessEqual(min(values), lo, values)
+            self.assertLessEqual(lo, mean, values)
+            self.assertLessEqual(mean, hi, values)
+            self.assertLessEqual(hi, max(values), values)
+            self.assertLess(lo, hi, values)
+
+    def test_interval_narrows_with_more_seeds_of_the_same_spread(self):
+        few = collect.bootstrap_interval([0.0, 1.0] * 2)
+        many = collect.bootstrap_interval([0.0, 1.0] * 20)
+        self.assertLess(many[1] - many[0], few[1] - few[0])
+
+    def test_interval_collapses_for_one_seed_or_identical_seeds(self):
+        for values in ([0.0504931], [0.1, 0.1, 0.1], [14.36] * 7, [-0.0, 0.0]):
+            lo, hi = collect.bootstrap_interval(values)
+            self.assertEqual((lo, hi), (values[0], values[0]))
+            self.assertEqual(collect.mean_of(values), values[0])
+
+    def test_same_seed_same_interval_other_seed_other_interval(self):
+        rng = random.Random(4)
+        values = [rng.gauss(0, 1) for _ in range(9)]
+        self.assertEqual(collect.bootstrap_interval(values, rng_seed=5), collect.bootstrap_interval(values, rng_seed=5))
+        self.assertNotEqual(collect.bootstrap_interval(values, rng_seed=5),
+                            collect.bootstrap_interval(values, rng_seed=6))
+
+
+class CollectTablesTest(TempDirTest):
+    def test_eval_csv_columns_order_and_sumo_row(self):
+        self.standard_sweep()
+        written, err = quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+        rows = read_rows(os.path.join(self.tmp, "out", "eval.csv"))
+        self.assertEqual(rows[0], "controller,seed,density,episodes,avg_reward,collision_rate,avg_accel,avg_speed,"
+                                  "avg_jerk,lane_changes".split(","))
+        keys = [(r[0], r[1], r[2]) for r in rows[1:]]
+        expected = [(c, str(s), str(d)) for c, seeds in (("a_pasac", (1, 2, 10)), ("b_pidlag", (1, 10)))
+                    for s in seeds for d in (10, 15, 18)] + [("sumo", "", str(d)) for d in (10, 15, 18)]
+        self.assertEqual(keys, expected)  # seed 10 after 2 and density 10 before 15: numeric order
+        # Values pass through unchanged from each run's eval.csv.
+        source = read_rows(os.path.join(self.sweep, "runs", "b_pidlag_s10", "eval", "eval.csv"))
+        got = {r[2]: r[3:] for r in rows[1:] if r[0] == "b_pidlag" and r[1] == "10"}
+        self.assertEqual(got, {r[0]: r[2:] for r in source[1:]})
+        self.assertEqual([os.path.basename(p) for p in written],
+                         ["eval.csv", "summary.csv", "summary.md", "training_curves.png"])
+
+    def test_summary_means_totals_and_intervals(self):
+        self.standard_sweep()
+        quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+        per_seed = read_dicts(os.path.join(self.tmp, "out", "eval.csv"))
+        summary = read_dicts(os.path.join(self.tmp, "out", "summary.csv"))
+        self.assertEqual(list(summary[0].keys()), collect.summary_columns())
+        self.assertEqual([(s["density"], s["controller"]) for s in summary],
+                         [(str(d), c) for d in (10, 15, 18) for c in ("a_pasac", "b_pidlag", "sumo")])
+        for s in summary:
+            seeds = [r for r in per_seed if r["controller"] == s["controller"] and r["density"] == s["density"]]
+            self.assertEqual(int(s["seeds"]), len(seeds))
+            self.assertEqual(int(s["episodes_total"]), sum(int(r["episodes"]) for r in seeds))
+            self.assertEqual(int(s["collisions_total"]),
+                             sum(round(float(r["collision_rate"]) * int(r["episodes"])) for r in seeds))
+            for m in collect.METRICS:
+                values = [float(r[m]) for r in seeds]
+                mean, lo, hi = (float(s[f"{m}_{p}"]) for p in ("mean", "lo", "hi"))
+                self.assertAlmostEqual(mean, sum(values) / len(values), places=8)
+                self.assertTrue(min(values) <= lo <= mean <= hi <= max(values), (s["controller"], m, values))
+                if len(set(values)) == 1:
+                    self.assertEqual((lo, hi), (values[0], values[0]))
+                else:
+                    self.assertLess(lo, hi)
+
+    def test_collision_totals_round_each_seed(self):
+        # 7 of 300 as agent eval prints it (6 digits): 0.0233333 * 300 = 6.99999; 0.57 * 100 = 56.999... in
+        # floating point: 7 and 57 collisions, not 6 and 56.
+        for seed, episodes, rate in ((1, 300, 0.0233333), (2, 400, 0.0025), (3, 400, 0.005)):
+            write_run(self.sweep, f"p_s{seed}", "p", seed, {15: (episodes, 0.0, rate, 0.1, 14.0, 1.0, 100)})
+        write_run(self.sweep, "q_s1", "q", 1, {15: (100, 0.0, 0.57, 0.1, 14.0, 1.0, 100)})
+        quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+        summary = {s["controller"]: s for s in read_dicts(os.path.join(self.tmp, "out", "summary.csv"))}
+        self.assertEqual((summary["p"]["collisions_total"], summary["p"]["episodes_total"]), ("10", "1100"))
+        self.assertEqual((summary["q"]["collisions_total"], summary["q"]["episodes_total"]), ("57", "100"))
+        md = read_text(os.path.join(self.tmp, "out", "summary.md"))
+        self.assertIn("| p | 3 | 10 / 1100 |", md)
+        self.assertIn("| q | 1 | 57 / 100 | 0.0000 | 57.00% |", md)  # one seed: the value alone, rate in %
+
+    def test_same_input_gives_identical_files_wherever_it_lies(self):
+        self.standard_sweep()
+        quiet_collect(self.sweep, os.path.join(self.tmp, "out1"))
+        moved = os.path.join(self.tmp, "elsewhere", "sweep_copy")
+        shutil.copytree(self.sweep, moved)
+        quiet_collect(moved, os.path.join(self.tmp, "out2"))
+        for name in ("eval.csv", "summary.csv", "summary.md"):
+            self.assertTrue(filecmp.cmp(os.path.join(self.tmp, "out1", name), os.path.join(self.tmp, "out2", name),
+                                        shallow=False), name)
+
+    def test_a_cell_does_not_depend_on_the_other_runs(self):
+        self.standard_sweep()
+        quiet_collect(self.sweep, os.path.join(self.tmp, "out1"))
+        write_run(self.sweep, "c_s1", "c_other", 1, {15: metric_values(random.Random(1))})
+        write_run(self.sweep, "c_s2", "c_other", 2, {15: metric_values(random.Random(2))})
+        quiet_collect(self.sweep, os.path.join(self.tmp, "out2"))
+
+        def cells(name):
+            rows = read_dicts(os.path.join(self.tmp, name, "summary.csv"))
+            return {(r["controller"], r["density"]): r for r in rows}
+
+        before, after = cells("out1"), cells("out2")
+        self.assertEqual(set(after) - set(before), {("c_other", "15")})
+        for key, row in before.items():
+            self.assertEqual(after[key], row)
+
+    def test_unevaluated_runs_are_skipped_and_reported(self):
+        self.standard_sweep()
+        write_run(self.sweep, "b_pidlag_s3", "b_pidlag", 3, {})  # eval.csv with the header only
+        os.makedirs(os.path.join(self.sweep, "runs", "half_made"))  # no run.json yet
+        _, err = quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+        rows = read_rows(os.path.join(self.tmp, "out", "eval.csv"))
+        self.assertNotIn(("b_pidlag", "2"), {(r[0], r[1]) for r in rows})
+        self.assertNotIn(("b_pidlag", "3"), {(r[0], r[1]) for r in rows})
+        md = read_text(os.path.join(self.tmp, "out", "summary.md"))
+        section = md[md.index("## collect"):]
+        self.assertIn("`b_pidlag_s2`: not evaluated (no eval/eval.csv)", section)
+        self.assertIn("`b_pidlag_s3`: not evaluated (eval/eval.csv has no rows)", section)
+        self.assertIn("`half_made`: no run.json", section)
+        self.assertIn("b_pidlag_s2: not evaluated", err)
+        summary = {(s["controller"], s["density"]): s
+                   for s in read_dicts(os.path.join(self.tmp, "out", "summary.csv"))}
+        self.assertEqual(summary[("b_pidlag", "15")]["seeds"], "2")
+
+    def test_state_json_decides_when_the_sweep_tool_wrote_one(self):
+        rng = random.Random(5)
+        done = write_run(self.sweep, "x_s1", "x", 1, {d: metric_values(rng) for d in (10, 15)})
+        busy = write_run(self.sweep, "x_s2", "x", 2, {10: metric_values(rng)})  # density 15 still running
+        failed = write_run(self.sweep, "x_s3", "x", 3, {10: metric_values(rng)})
+        for run_dir, state in ((done, {"state": "done"}), (busy, {"state": "evaluating"}),
+                               (failed, {"state": "failed", "reason": "evaluation exited with 1: bridge lost"})):
+            with open(os.path.join(run_dir, "state.json"), "w") as f:
+                json.dump(state, f)
+        _, err = quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+        self.assertEqual({r[1] for r in read_rows(os.path.join(self.tmp, "out", "eval.csv"))[1:]}, {"1"})
+        md = read_text(os.path.join(self.tmp, "out", "summary.md"))
+        self.assertIn("`x_s2`: not evaluated (state: evaluating)", md)
+        self.assertIn("`x_s3`: not evaluated (state: failed: evaluation exited with 1: bridge lost)", md)
+        with open(os.path.join(done, "state.json"), "w") as f:
+            f.write("{")
+        with self.assertRaisesRegex(collect.CollectError, r"x_s1/state.json: cannot read JSON"):
+            quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+
+    def test_markdown_has_paper_rows_and_intervals(self):
+        self.standard_sweep()
+        quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+        md = read_text(os.path.join(self.tmp, "out", "summary.md"))
+        paper = read_dicts(collect.PAPER_RESULTS)
+        self.assertEqual({p["controller"] for p in paper}, {"paper_pasac_pidlag", "paper_pasac"})
+        for density in ("10", "15", "18"):
+            table = md[md.index(f"## {density} veh/km"):].split("\n\n")[1]
+            self.assertIn("| paper_pasac_pidlag | paper |", table)
+            self.assertIn("| paper_pasac | paper |", table)
+            line = next(x for x in table.splitlines() if x.startswith("| a_pasac |"))
+            self.assertRegex(line, r"^\| a_pasac \| 3 \| \d+ / 1200 \| -?\d\.\d{4} \[-?\d\.\d{4}, -?\d\.\d{4}\] \| "
+                                   r"\d+\.\d\d% \[\d+\.\d\d%, \d+\.\d\d%\] \|")
+        table15 = md[md.index("## 15 veh/km"):].split("\n\n")[1]
+        self.assertIn("| paper_pasac_pidlag | paper |  | 0.0053 | 0.00% | 0.078 | 14.36 | 0.315 | 137.0 |", table15)
+
+
+class BadInputTest(TempDirTest):
+    def run_main(self, *args):
+        err, out = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+            code = collect.main([self.sweep, *args])
+        return code, err.getvalue()
+
+    def test_malformed_run_json_is_named(self):
+        run_dir = write_run(self.sweep, "x_s1", "x", 1, {15: metric_values(random.Random(1))})
+        with open(os.path.join(run_dir, "run.json"), "w") as f:
+            f.write('{"id": "x_s1", "label": "x", "seed": "one", "kind": "policy"}')
+        code, err = self.run_main()
+        self.assertEqual(code, 1)
+        self.assertIn(os.path.join("x_s1", "run.json"), err)
+        self.assertIn("'seed' must be an integer", err)
+        cases = [('{"id": "x_s1", ', "cannot read JSON"),
+                 ('[1, 2]', "expected a JSON object, got list"),
+                 ('{"id": "x_s9", "label": "x", "seed": 1, "kind": "policy"}',
+                  "'id' is 'x_s9' but the folder is 'x_s1'"),
+                 ('{"id": "x_s1", "label": "x", "seed": 1, "kind": "human"}',
+                  "'kind' must be one of policy, sumo_driver"),
+                 ('{"id": "x_s1", "label": "", "seed": 1, "kind": "policy"}', "'label' must be a non-empty string"),
+                 ('{"id": "x_s1", "label": "x", "seed": 3, "kind": "sumo_driver"}', "a sumo_driver run has seed null")]
+        for text, message in cases:
+            with open(os.path.join(run_dir, "run.json"), "w") as f:
+                f.write(text)
+            code, err = self.run_main()
+            self.assertEqual(code, 1, text)
+            self.assertIn(message, err)
+
+    def test_bad_eval_csv_is_named(self):
+        run_dir = write_run(self.sweep, "x_s1", "x", 1, {15: metric_values(random.Random(1))})
+        path = os.path.join(run_dir, "eval", "eval.csv")
+        cases = [("density,controller,episodes\n15,x,400\n", "header must be"),
+                 (EVAL_HEADER + "\n15,x,400,0.1,0.01,0.1,abc,1,100\n", "column 'avg_speed': not a number: 'abc'"),
+                 (EVAL_HEADER + "\n15,x,0,0.1,0.01,0.1,14,1,100\n", "'episodes' must be positive"),
+                 (EVAL_HEADER + "\n15,x,400,0.1,1.5,0.1,14,1,100\n", "'collision_rate' must be in [0, 1]"),
+                 (EVAL_HEADER + "\n15,x,400,0.1,0.01,0.1,14,1,100\n15.0,x,400,0.1,0.01,0.1,14,1,100\n",
+                  "density 15 appears twice"),
+                 (EVAL_HEADER + "\n15,x,400,0.1,0.01,0.1,14,1,100\n10,sumo,400,0.1,0.01,0.1,14,1,100\n",
+                  "holds controllers sumo, x")]
+        for text, message in cases:
+            with open(path, "w") as f:
+                f.write(text)
+            code, err = self.run_main()
+            self.assertEqual(code, 1, text)
+            self.assertIn(os.path.join("x_s1", "eval", "eval.csv"), err)
+            self.assertIn(message, err)
+        self.assertFalse(os.path.exists(os.path.join(self.sweep, "collected", "eval.csv")))
+
+    def test_duplicate_seed_missing_folder_and_unknown_controller(self):
+        write_run(self.sweep, "x_s1", "x", 1, {15: metric_values(random.Random(1))})
+        write_run(self.sweep, "x_s1_again", "x", 1, {15: metric_values(random.Random(2))})
+        code, err = self.run_main()
+        self.assertEqual(code, 1)
+        self.assertIn("'x_s1' and 'x_s1_again' both have label 'x' and seed 1", err)
+        shutil.rmtree(os.path.join(self.sweep, "runs", "x_s1_again"))
+        code, err = self.run_main("--controllers", "x,nope")
+        self.assertEqual(code, 1)
+        self.assertIn("no run has label nope", err)
+        code, err = collect.main([os.path.join(self.tmp, "missing")]), None
+        self.assertEqual(code, 1)
+
+
+class WithoutMatplotlibTest(TempDirTest):
+    def test_tables_without_matplotlib(self):
+        self.standard_sweep()
+        out = os.path.join(self.tmp, "out")
+        code = ("import sys; sys.modules['matplotlib'] = None; sys.path.insert(0, sys.argv[1]); import collect; "
+                "sys.exit(collect.main(sys.argv[2:]))")
+        done = subprocess.run([sys.executable, "-c", code, os.path.join(ROOT, "sweep"), self.sweep, "--out", out],
+                              capture_output=True, text=True, timeout=120)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertEqual(sorted(os.listdir(out)), ["eval.csv", "summary.csv", "summary.md"])
+        self.assertIn("training curves not drawn: import of matplotlib halted",
+                      read_text(os.path.join(out, "summary.md")))
+        quiet_collect(self.sweep, os.path.join(self.tmp, "with"))
+        for name in ("eval.csv", "summary.csv"):
+            self.assertTrue(filecmp.cmp(os.path.join(out, name), os.path.join(self.tmp, "with", name), shallow=False))
+
+
+class CurvesTest(TempDirTest):
+    def test_mean_and_band_on_the_common_grid(self):
+        a = {"return": ([0, 100, 200], [0.0, 10.0, 20.0])}
+        b = {"return": ([50, 150, 300], [5.0, 25.0, 55.0])}
+        grid, mean, low, high = plot_seed_curves.on_grid([a, b], "return")
+        self.assertEqual((grid[0], grid[-1]), (50, 200))  # the steps both seeds cover
+        for x, m, lo, hi in zip(grid, mean, low, high):
+            ya, yb = x / 10.0, 5.0 + (x - 50) / 5.0
+            self.assertAlmostEqual(m, (ya + yb) / 2)
+            self.assertAlmostEqual(lo, min(ya, yb))
+            self.assertAlmostEqual(hi, max(ya, yb))
+        self.assertIsNone(plot_seed_curves.on_grid([a, b], "lambda"))
+
+    def test_png_is_written_with_every_label_and_subset(self):
+        import matplotlib.image
+        self.standard_sweep()
+        written, _ = quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+        png = os.path.join(self.tmp, "out", "training_curves.png")
+        self.assertIn(png, written)
+        self.assertGreater(os.path.getsize(png), 20_000)
+        pixels = matplotlib.image.imread(png)[:, :, :3]
+
+        def share_of(rgb):
+            """Share of pixels within a small distance of colour rgb (0..1 floats)."""
+            near = ((abs(pixels - rgb) < 0.06).all(axis=2))
+            return near.mean()
+
+        c0, c1 = (0x1f / 255, 0x77 / 255, 0xb4 / 255), (0xff / 255, 0x7f / 255, 0x0e / 255)
+        self.assertGreater(share_of(c0), 0.002)  # a_pasac's lines
+        self.assertGreater(share_of(c1), 0.002)  # b_pidlag's lines
+        self.assertLess(share_of((1.0, 1.0, 1.0)), 0.97)
+        runs, _ = collect.read_runs(self.sweep)
+        out = os.path.join(self.tmp, "subset.png")
+        plotted, missing = plot_seed_curves.plot_runs(runs, out, ["b_pidlag"])
+        self.assertEqual((plotted, missing), (["b_pidlag"], []))
+        pixels = matplotlib.image.imread(out)[:, :, :3]
+        self.assertGreater(share_of(c0), 0.002)  # the one label gets the first colour
+        self.assertLess(share_of(c1), 0.0005)
+
+    def test_a_training_being_written_and_a_broken_one(self):
+        self.standard_sweep()
+        for name in ("episodes.csv", "progress.csv"):  # the last line only half written
+            with open(os.path.join(self.sweep, "runs", "a_pasac_s1", "train", name), "a") as f:
+                f.write("60,61")
+        train = os.path.join(self.sweep, "runs", "a_pasac_s1", "train")
+        curves = plot_seed_curves.seed_curves(train, 20)
+        self.assertEqual(len(curves["return"][0]), 60)
+        self.assertEqual(len(curves["lambda"][0]), 6)
+        path = os.path.join(self.sweep, "runs", "b_pidlag_s1", "train", "episodes.csv")
+        with open(path) as f:
+            lines = f.readlines()
+        lines[5] = "5,600,127.0.0.1:1,5,100,oops,0,1,0,0,1,10,0.1\n"
+        with open(path, "w") as f:
+            f.writelines(lines)
+        _, _ = quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+        md = read_text(os.path.join(self.tmp, "out", "summary.md"))
+        self.assertIn("`b_pidlag_s1`: no training curve (", md)
+        self.assertIn("(train/episodes.csv: episode row 5: bad or missing column", md)
+        self.assertNotIn("`a_pasac_s1`: no training curve", md)
+
+    def test_runs_without_train_folder_are_reported(self):
+        self.standard_sweep()
+        shutil.rmtree(os.path.join(self.sweep, "runs", "a_pasac_s2", "train"))
+        _, _ = quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+        md = read_text(os.path.join(self.tmp, "out", "summary.md"))
+        self.assertIn("`a_pasac_s2`: no training curve (no train/episodes.csv)", md)
+        self.assertNotIn("`sumo`: no training curve", md)
+
+
+class CommittedResultsTest(TempDirTest):
+    """The committed runs and evaluation (results/) in a sweep layout: one seed each."""
+
+    def test_results_folder(self):
+        results = os.path.join(ROOT, "results")
+        rows = read_rows(os.path.join(results, "eval.csv"))
+        labels = sorted({r[1] for r in rows[1:]})
+        for label in labels:
+            run_dir = write_run(self.sweep, label if label == "sumo" else f"{label}_s1", label,
+                                None if label == "sumo" else 1)
+            os.makedirs(os.path.join(run_dir, "eval"))
+            with open(os.path.join(run_dir, "eval", "eval.csv"), "w", newline="") as f:
+                csv.writer(f, lineterminator="\n").writerows([rows[0]] + [r for r in rows[1:] if r[1] == label])
+            if label != "sumo":
+                shutil.copytree(os.path.join(results, "runs", label), os.path.join(run_dir, "train"))
+        written, _ = quiet_collect(self.sweep, os.path.join(self.tmp, "out"), controllers=["pasac_pidlag", "pasac"])
+        got = read_rows(os.path.join(self.tmp, "out", "eval.csv"))
+        self.assertEqual(sorted((r[0], r[2], r[3:]) for r in got[1:]),
+                         sorted((r[1], r[0], r[2:]) for r in rows[1:]))
+        self.assertTrue(all(r[1] == ("" if r[0] == "sumo" else "1") for r in got[1:]))
+        summary = read_dicts(os.path.join(self.tmp, "out", "summary.csv"))
+        self.assertEqual(len(summary), len(rows) - 1)
+        for s in summary:  # one seed: mean and interval are the value itself
+            self.assertEqual(s["avg_reward_lo"], s["avg_reward_hi"])
+            self.assertEqual(s["avg_reward_mean"], s["avg_reward_lo"])
+        self.assertGreater(os.path.getsize(written[-1]), 50_000)
+
+
+if __name__ == "__main__":
+    unittest.main()
