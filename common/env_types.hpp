@@ -33,6 +33,7 @@ inline constexpr int kDecisionPeriodSteps = 10;    // lane change decided every 
 inline constexpr double kAccelMinMps2 = -9.8;      // lowest commanded acceleration, m/s^2
 inline constexpr double kAccelMaxMps2 = 5.0;       // highest commanded acceleration, m/s^2
 inline constexpr double kPerceptionRangeM = 200.0; // perception radius around the ego, m
+inline constexpr int kMaxLaneChangeMode = 4095;    // highest SUMO lane-change mode (12 bits: six 2-bit fields)
 
 // Discrete lane-change action.
 enum LaneChange : int { kKeepLane = 0, kChangeLane = 1 };
@@ -56,6 +57,8 @@ struct ResetParams {
   bool density_per_lane = true;         // true: density counts per lane; false: both lanes together
   EgoDriver ego_driver = EgoDriver::kAgent;  // who drives the ego
   double time_limit_s = 200.0;          // episode truncated after this much sim time, s
+  int ego_lane_change_mode = 0;         // SUMO lane-change mode of an agent-driven ego, in [0, kMaxLaneChangeMode]
+                                        // (0: every commanded change executed; 512: unsafe ones refused)
 };
 
 // The five reward terms of the paper (docs/design_choices.md, Environment), per step.

@@ -247,7 +247,8 @@ json reset_request(const ResetParams& params) {
               {"density_veh_per_km", params.density_veh_per_km},
               {"density_per_lane", params.density_per_lane},
               {"ego_driver", ego_driver_name(params.ego_driver)},
-              {"time_limit_s", params.time_limit_s}};
+              {"time_limit_s", params.time_limit_s},
+              {"ego_lane_change_mode", params.ego_lane_change_mode}};
 }
 
 ResetParams reset_params_from_request(const json& request) {
@@ -280,6 +281,14 @@ ResetParams reset_params_from_request(const json& request) {
     params.time_limit_s = read_finite_number(request, "time_limit_s", "reset");
     if (params.time_limit_s <= 0)
       throw EnvError("bad_request", fmt::format("reset: time_limit_s must be > 0 (got {})", params.time_limit_s));
+  }
+  if (const auto it = request.find("ego_lane_change_mode"); it != request.end()) {
+    const bool in_range = it->is_number_unsigned() && it->get<std::uint64_t>() <= kMaxLaneChangeMode;
+    if (!in_range)
+      throw EnvError("bad_request", fmt::format("reset: field 'ego_lane_change_mode' must be an integer in [0, {}] "
+                                                "(a SUMO lane-change mode) (got {})",
+                                                kMaxLaneChangeMode, it->dump()));
+    params.ego_lane_change_mode = static_cast<int>(it->get<std::uint64_t>());
   }
   return params;
 }

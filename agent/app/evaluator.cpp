@@ -113,15 +113,24 @@ class Evaluator {
       links_.emplace_back(b, "agent-eval", config_.connection);
       links_.back().connect_now();
     }
-    // Refuse unreadable policy files before any episode runs, and say which shield each acts with.
+    // Refuse unreadable policy files before any episode runs, and say which shield and lane-change mode each
+    // acts with (a policy's own, from training; SUMO's driver keeps SUMO's default mode).
     for (const auto& c : options_.controllers) {
-      if (c.policy_path.empty()) continue;
-      const agent::ShieldSettings s = shield_of(agent::Policy::load(c.policy_path));
+      if (c.policy_path.empty()) {
+        spdlog::info("{}: SUMO's driver, SUMO's default lane-change mode", c.label);
+        continue;
+      }
+      const agent::Policy policy = agent::Policy::load(c.policy_path);
+      const agent::ShieldSettings s = shield_of(policy);
       if (s.enabled)
         spdlog::info("{}: lane-change shield on (target-lane gaps >= {} m, TTCs >= {} s)", c.label, s.min_gap_m,
                      s.min_ttc_s);
       else
         spdlog::info("{}: lane-change shield off", c.label);
+      spdlog::info("{}: ego lane-change mode {} (the policy's, from training)", c.label, policy.ego_lane_change_mode());
+      if (config_.agent.ego_lane_change_mode != 0 && config_.agent.ego_lane_change_mode != policy.ego_lane_change_mode())
+        spdlog::warn("{}: env.ego_lane_change_mode {} of the config is not used: a policy is evaluated with the mode "
+                     "it was trained with", c.label, config_.agent.ego_lane_change_mode);
     }
   }
 
@@ -196,6 +205,7 @@ class Evaluator {
       params.density_per_lane = config_.env.density_per_lane;
       params.time_limit_s = config_.env.time_limit_s;
       params.ego_driver = policy ? EgoDriver::kAgent : EgoDriver::kSumo;
+      params.ego_lane_change_mode = policy ? policy->ego_lane_change_mode() : 0;
       // An episode a bridge failure cuts short is run again from the start, with the same seed.
       while (!stop_requested()) {
         try {

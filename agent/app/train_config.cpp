@@ -150,6 +150,14 @@ const std::vector<Field>& fields() {
     f.push_back(number("env", "density_veh_per_km", "training traffic density, veh/km (15)", [](TrainConfig& c) -> double& { return c.env.density_veh_per_km; }));
     f.push_back(boolean("env", "density_per_lane", "density counts vehicles per lane; false: both lanes together (true)", [](TrainConfig& c) -> bool& { return c.env.density_per_lane; }));
     f.push_back(number("env", "time_limit_s", "episode truncated after this much sim time, s (200)", [](TrainConfig& c) -> double& { return c.env.time_limit_s; }));
+    f.push_back({"env", "ego_lane_change_mode", "SUMO lane-change mode of the agent's ego, an integer in [0, 4095], sent with every reset and kept with the exported policy, which is evaluated with it: 0 executes every commanded change whatever the gaps, 512 refuses (and retries for the request's 1 s) one that would violate the other drivers' speed and brake gaps; the paper says nothing (0)",
+                 [](TrainConfig& c, const toml::value& v) {
+                   const std::int64_t x = as_int(v);
+                   if (x < 0 || x > agent::kMaxEgoLaneChangeMode)
+                     throw std::invalid_argument("expected an integer in [0, 4095], got " + std::to_string(x));
+                   c.agent.ego_lane_change_mode = static_cast<int>(x);
+                 },
+                 [](const TrainConfig& c) { return std::to_string(c.agent.ego_lane_change_mode); }});
     f.push_back({"env", "reward_collision", "r_collision in the training reward: \"auto\" (PASAC yes, PASAC-PIDLag no), \"include\", \"exclude\"",
                  [](TrainConfig& c, const toml::value& v) {
                    const std::string s = as_string(v);
@@ -276,10 +284,13 @@ TrainConfig load_config(const std::string& path, const std::vector<std::string>&
 }
 
 void validate(const TrainConfig& c) {
-  c.agent.validate();
   auto require = [](bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("invalid config: " + what + " (fix the file or the --set override)");
   };
+  require(c.agent.ego_lane_change_mode >= 0 && c.agent.ego_lane_change_mode <= agent::kMaxEgoLaneChangeMode,
+          "env.ego_lane_change_mode must be an integer in [0, 4095] (a SUMO lane-change mode), got " +
+              std::to_string(c.agent.ego_lane_change_mode));
+  c.agent.validate();
   require(std::isfinite(c.env.density_veh_per_km) && c.env.density_veh_per_km > 0 && c.env.density_veh_per_km <= 150,
           "env.density_veh_per_km must be in (0, 150]");
   require(std::isfinite(c.env.time_limit_s) && c.env.time_limit_s > 0, "env.time_limit_s must be > 0");

@@ -18,6 +18,7 @@ struct EnvSettings {
   double time_limit_s = 200.0;         // episode truncated after this much sim time, s
   std::string reward_collision = "auto";  // r_collision in the training reward: "auto" (PASAC yes,
                                           // PASAC-PIDLag no, as the paper), "include", "exclude"
+  // env.ego_lane_change_mode lives in PasacConfig::ego_lane_change_mode: checkpoints and policies keep it.
 };
 
 // Trainer settings.
@@ -53,7 +54,7 @@ struct EvalSettings {
 
 // Everything `agent train` and `agent eval` read.
 struct TrainConfig {
-  agent::PasacConfig agent;  // learner ([agent] and [pid] sections)
+  agent::PasacConfig agent;  // learner ([agent] and [pid] sections, and env.ego_lane_change_mode)
   EnvSettings env;           // [env]
   TrainSettings train;       // [train]
   EvalSettings eval;         // [eval]

@@ -90,6 +90,8 @@ struct RecentEpisodes {
   }
 };
 
+static_assert(agent::kMaxEgoLaneChangeMode == kMaxLaneChangeMode, "the agent and the protocol accept the same modes");
+
 ResetParams episode_params(const TrainConfig& config, std::uint64_t seed) {
   ResetParams p;
   p.seed = seed;
@@ -97,6 +99,7 @@ ResetParams episode_params(const TrainConfig& config, std::uint64_t seed) {
   p.density_per_lane = config.env.density_per_lane;
   p.time_limit_s = config.env.time_limit_s;
   p.ego_driver = EgoDriver::kAgent;
+  p.ego_lane_change_mode = config.agent.ego_lane_change_mode;
   return p;
 }
 

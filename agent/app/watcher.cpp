@@ -112,6 +112,7 @@ class Watcher {
     params.density_per_lane = config_.env.density_per_lane;
     params.time_limit_s = config_.env.time_limit_s;
     params.ego_driver = EgoDriver::kAgent;
+    params.ego_lane_change_mode = policy_->ego_lane_change_mode();
     agent::Rng unused_rng(0);  // deterministic acting draws nothing
     try {
       std::optional<StepResult> first;

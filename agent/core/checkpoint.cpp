@@ -40,6 +40,7 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   w.put(static_cast<std::int32_t>(c.jc_window_episodes));
   w.put(c.seed);
   put_version2_fields(w, c.lane_change_shield, c.actor_sees_accel);
+  put_version3_fields(w, c.ego_lane_change_mode);
 }
 
 PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
@@ -66,6 +67,7 @@ PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
   c.jc_window_episodes = r.get<std::int32_t>("jc_window_episodes");
   c.seed = r.get<std::uint64_t>("seed");
   if (version >= 2) get_version2_fields(r, c.lane_change_shield, c.actor_sees_accel);
+  if (version >= 3) get_version3_fields(r, c.ego_lane_change_mode);
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {
@@ -269,6 +271,10 @@ void PasacAgent::restore_checkpoint(const std::string& path) {
                           std::to_string(config_.buffer_capacity));
   if (c.jc_window_episodes != config_.jc_window_episodes)
     throw CheckpointError(path + ": jc_window_episodes does not match this agent's");
+  if (c.ego_lane_change_mode != config_.ego_lane_change_mode)
+    throw CheckpointError(path + ": ego_lane_change_mode " + std::to_string(c.ego_lane_change_mode) +
+                          " does not match this agent's " + std::to_string(config_.ego_lane_change_mode) +
+                          " (env.ego_lane_change_mode of the run)");
   read_state_of(r, path);
 }
 

@@ -35,7 +35,8 @@ struct UpdateMetrics {
 class PasacAgent {
  public:
   // Version of the checkpoint file format.
-  static constexpr std::uint32_t kCheckpointVersion = 2;  // 2 adds the lane-change shield; 1 still loads
+  static constexpr std::uint32_t kCheckpointVersion = 3;  // 2 adds the lane-change shield, 3 the ego's
+                                                          // lane-change mode; 1 and 2 still load
 
   // A fresh agent; state_low/high (state_dim each) are the env spec's bounds used for scaling.
   // Throws std::invalid_argument on a bad config or bounds.
@@ -72,7 +73,8 @@ class PasacAgent {
   static void write_checkpoint_file(const std::string& path, const std::string& payload);
   // Builds an agent from a checkpoint (its own config); throws CheckpointError saying why a file is refused.
   static std::unique_ptr<PasacAgent> load_checkpoint(const std::string& path);
-  // Restores a checkpoint into this agent; refuses (CheckpointError) a different algorithm, shape or state size.
+  // Restores a checkpoint into this agent; refuses (CheckpointError) a different algorithm, shape, state size or
+  // ego lane-change mode.
   void restore_checkpoint(const std::string& path);
   // Writes the actor and the scaling as a policy file for Policy::load.
   void export_policy(const std::string& path) const;

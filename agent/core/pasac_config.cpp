@@ -23,6 +23,12 @@ PidForm parse_pid_form(const std::string& name) {
 
 std::string pid_form_name(PidForm form) { return form == PidForm::kPositional ? "positional" : "incremental"; }
 
+void validate_ego_lane_change_mode(int mode) {
+  if (mode < 0 || mode > kMaxEgoLaneChangeMode)
+    throw std::invalid_argument("ego_lane_change_mode " + std::to_string(mode) + " is outside [0, " +
+                                std::to_string(kMaxEgoLaneChangeMode) + "] (a SUMO lane-change mode)");
+}
+
 namespace {
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("invalid PasacConfig: " + what);
@@ -60,6 +66,7 @@ void PasacConfig::validate() const {
   require(pid.form == PidForm::kPositional || pid.form == PidForm::kIncremental, "pid.form unknown");
   require(jc_window_episodes > 0, "jc_window_episodes must be > 0");
   lane_change_shield.validate();
+  validate_ego_lane_change_mode(ego_lane_change_mode);
 }
 
 void ShieldSettings::validate() const {

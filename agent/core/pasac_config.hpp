@@ -28,6 +28,12 @@ PidForm parse_pid_form(const std::string& name);
 // "positional" or "incremental".
 std::string pid_form_name(PidForm form);
 
+// Highest SUMO lane-change mode (12 bits; lc::kMaxLaneChangeMode of the protocol).
+inline constexpr int kMaxEgoLaneChangeMode = 4095;
+
+// Throws std::invalid_argument naming a lane-change mode outside [0, kMaxEgoLaneChangeMode].
+void validate_ego_lane_change_mode(int mode);
+
 // Gains and limits of the PID Lagrangian.
 struct PidConfig {
   double kp = 2e-6;            // proportional gain, lambda per unit cost
@@ -76,6 +82,8 @@ struct PasacConfig {
   bool actor_sees_accel = true;         // the actor sees a_ego (the paper's state); false holds that input at 0
   PidConfig pid;                        // PID Lagrangian (PASAC-PIDLag only)
   ShieldSettings lane_change_shield;    // lane-change shield (off: the paper)
+  int ego_lane_change_mode = 0;         // env.ego_lane_change_mode: the ego's SUMO lane-change mode sent with
+                                        // every reset, in [0, 4095]; kept with checkpoints and the exported policy
   int jc_window_episodes = 10;          // Jc = mean cost of this many last finished episodes
   std::uint64_t seed = 1;               // seeds init, action noise and replay sampling
 

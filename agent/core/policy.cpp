@@ -41,12 +41,26 @@ void get_version2_fields(BinaryReader& r, ShieldSettings& shield, bool& actor_se
   actor_sees_accel = r.get<std::uint8_t>("actor_sees_accel") != 0;
 }
 
-Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, ShieldSettings shield)
-    : actor_(std::move(actor)), normalizer_(std::move(normalizer)), heads_(heads), shield_(shield) {
+void put_version3_fields(BinaryWriter& w, int ego_lane_change_mode) {
+  w.put(static_cast<std::int32_t>(ego_lane_change_mode));
+}
+
+void get_version3_fields(BinaryReader& r, int& ego_lane_change_mode) {
+  ego_lane_change_mode = r.get<std::int32_t>("ego_lane_change_mode");
+}
+
+Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, ShieldSettings shield,
+               int ego_lane_change_mode)
+    : actor_(std::move(actor)),
+      normalizer_(std::move(normalizer)),
+      heads_(heads),
+      shield_(shield),
+      ego_lane_change_mode_(ego_lane_change_mode) {
   if (normalizer_.size() != static_cast<std::size_t>(actor_.in_size()))
     throw std::invalid_argument("Policy: normalizer size does not match the actor input");
   if (actor_.out_size() != 4) throw std::invalid_argument("Policy: actor must have 4 outputs");
   shield_.validate();
+  validate_ego_lane_change_mode(ego_lane_change_mode_);
   ws_.resize(actor_.sizes(), 1);
   input_.resize(actor_.in_size(), 1);
 }
@@ -79,6 +93,7 @@ void Policy::save(const std::string& path) const {
   w.put_array(normalizer_.high().data(), normalizer_.size());
   w.put(static_cast<std::uint8_t>(normalizer_.enabled()));
   put_version2_fields(w, shield_, heads_.actor_sees_accel);
+  put_version3_fields(w, ego_lane_change_mode_);
   write_container_atomic(path, kPolicyMagic, kFileVersion, w.bytes());
 }
 
@@ -117,9 +132,11 @@ Policy Policy::load(const std::string& path) {
   const bool enabled = r.get<std::uint8_t>("normalizer enabled") != 0;
   ShieldSettings shield;
   if (version >= 2) get_version2_fields(r, shield, heads.actor_sees_accel);
+  int ego_lane_change_mode = 0;
+  if (version >= 3) get_version3_fields(r, ego_lane_change_mode);
   if (r.remaining() != 0) throw CheckpointError(path + ": " + std::to_string(r.remaining()) + " unread payload bytes");
   try {
-    return Policy(std::move(actor), ObsNormalizer(low, high, enabled), heads, shield);
+    return Policy(std::move(actor), ObsNormalizer(low, high, enabled), heads, shield, ego_lane_change_mode);
   } catch (const std::invalid_argument& e) {
     throw CheckpointError(path + ": " + e.what());
   }

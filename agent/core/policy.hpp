@@ -25,15 +25,21 @@ HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>
 void put_version2_fields(BinaryWriter& w, const ShieldSettings& shield, bool actor_sees_accel);
 // Reads the fields put_version2_fields writes (no range checks: PasacConfig and Policy validate them).
 void get_version2_fields(BinaryReader& r, ShieldSettings& shield, bool& actor_sees_accel);
+// The field that version 3 of policy and checkpoint files adds: the ego's SUMO lane-change mode (i32).
+void put_version3_fields(BinaryWriter& w, int ego_lane_change_mode);
+// Reads the field put_version3_fields writes (no range check: PasacConfig and Policy validate it).
+void get_version3_fields(BinaryReader& r, int& ego_lane_change_mode);
 
 class Policy {
  public:
-  // Version of the exported policy file format (2 adds the lane-change shield; 1 still loads, shield off).
-  static constexpr std::uint32_t kFileVersion = 2;
+  // Version of the exported policy file format (2 adds the lane-change shield, 3 the ego's lane-change mode;
+  // 1 and 2 still load, with the shield off / mode 0).
+  static constexpr std::uint32_t kFileVersion = 3;
 
   Policy() = default;
-  // A policy from an actor, its observation scaling and head constants.
-  Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, ShieldSettings shield = {});
+  // A policy from an actor, its observation scaling, head constants, shield and the ego's lane-change mode.
+  Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, ShieldSettings shield = {},
+         int ego_lane_change_mode = 0);
 
   // Reads an exported policy file; throws CheckpointError saying why a file is refused.
   static Policy load(const std::string& path);
@@ -50,6 +56,8 @@ class Policy {
   void set_actor_params(const nn::Vector<float>& params);
   // Lane-change shield the policy was trained with (the caller applies it to lane_change_allowed).
   const ShieldSettings& shield() const { return shield_; }
+  // SUMO lane-change mode of the ego the policy was trained with (the caller sends it with every reset).
+  int ego_lane_change_mode() const { return ego_lane_change_mode_; }
   // Observation scaling.
   const ObsNormalizer& normalizer() const { return normalizer_; }
   // Head constants.
@@ -60,6 +68,7 @@ class Policy {
   ObsNormalizer normalizer_;           // raw -> scaled state
   HeadConstants heads_;                // clamp and squash constants
   ShieldSettings shield_;              // lane-change shield of training
+  int ego_lane_change_mode_ = 0;       // ego's SUMO lane-change mode of training, in [0, 4095]
   nn::MlpWorkspace<float> ws_;         // one-column activations
   nn::Matrix<float> input_;            // scaled state, (state_dim x 1)
 };

@@ -132,7 +132,7 @@ TEST_F(CorruptFile, TruncatedFileIsRefused) {
 TEST_F(CorruptFile, OtherVersionIsRefused) {
   bytes[8] = static_cast<char>(bytes[8] + 1);
   write_bytes(path, bytes);
-  EXPECT_NE(load_error().find("unsupported version 3"), std::string::npos) << load_error();
+  EXPECT_NE(load_error().find("unsupported version 4"), std::string::npos) << load_error();
 }
 
 TEST_F(CorruptFile, WrongMagicIsRefused) {
@@ -230,12 +230,14 @@ TEST(Policy, ExportedPolicyActsLikeTheAgent) {
   std::filesystem::remove(path);
 }
 
-// A version-2 container rewritten as version 1 without its last `drop` payload bytes (the fields version 2 added).
-void rewrite_as_version_1(const std::string& path, const char (&magic)[9], std::size_t drop) {
+constexpr std::size_t kContainerHeader = 8 + 4 + 8 + 8;  // magic, version, payload size, checksum, bytes
+
+// A container rewritten as an older `version` without its last `drop` payload bytes (the fields later
+// versions added).
+void rewrite_as_version(const std::string& path, const char (&magic)[9], std::uint32_t version, std::size_t drop) {
   const std::string bytes = read_bytes(path);
-  constexpr std::size_t header = 8 + 4 + 8 + 8;
-  ASSERT_GT(bytes.size(), header + drop);
-  write_container_atomic(path, magic, 1, bytes.substr(header, bytes.size() - header - drop));
+  ASSERT_GT(bytes.size(), kContainerHeader + drop);
+  write_container_atomic(path, magic, version, bytes.substr(kContainerHeader, bytes.size() - kContainerHeader - drop));
 }
 
 TEST(Policy, KeepsTheLaneChangeShieldAndReadsVersion1Files) {
@@ -249,7 +251,7 @@ TEST(Policy, KeepsTheLaneChangeShieldAndReadsVersion1Files) {
   EXPECT_EQ(shielded.shield().min_gap_m, 12.5);
   EXPECT_EQ(shielded.shield().min_ttc_s, 3.0);
   // A policy file of version 1 (before the shield) loads with the shield off and the same actor.
-  rewrite_as_version_1(path, "LCPOLICY", 1 + 8 + 8 + 1);
+  rewrite_as_version(path, "LCPOLICY", 1, 1 + 8 + 8 + 1 + 4);
   const Policy old = Policy::load(path);
   EXPECT_FALSE(old.shield().enabled);
   EXPECT_TRUE(old.actor().params() == shielded.actor().params());
@@ -260,6 +262,69 @@ TEST(Policy, KeepsTheLaneChangeShieldAndReadsVersion1Files) {
   EXPECT_EQ(PasacAgent::load_checkpoint(ck)->config().lane_change_shield.min_gap_m, 12.5);
   std::filesystem::remove(path);
   std::filesystem::remove(ck);
+}
+
+TEST(Policy, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
+  PasacConfig config = tiny_agent_config(Algorithm::kPasac);
+  config.ego_lane_change_mode = 512;
+  config.lane_change_shield = {true, 12.5, 3.0};
+  PasacAgent agent(config, test::state_low(), test::state_high());
+  EXPECT_EQ(agent.make_policy().ego_lane_change_mode(), 512);
+  const std::string path = temp_path("mode512.lcp");
+  agent.export_policy(path);
+  const Policy loaded = Policy::load(path);
+  EXPECT_EQ(loaded.ego_lane_change_mode(), 512);
+  // A policy file of version 2 (before the mode) loads with mode 0, its shield and the same actor.
+  rewrite_as_version(path, "LCPOLICY", 2, 4);
+  const Policy old = Policy::load(path);
+  EXPECT_EQ(old.ego_lane_change_mode(), 0);
+  EXPECT_TRUE(old.shield().enabled);
+  EXPECT_EQ(old.shield().min_gap_m, 12.5);
+  EXPECT_TRUE(old.actor().params() == loaded.actor().params());
+  std::filesystem::remove(path);
+  // A mode outside [0, 4095] is refused, in a config and in a policy.
+  PasacConfig bad = config;
+  bad.ego_lane_change_mode = 4096;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  EXPECT_THROW(Policy(loaded.actor(), loaded.normalizer(), loaded.heads(), {}, -1), std::invalid_argument);
+}
+
+TEST(Checkpoint, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
+  PasacConfig config = tiny_agent_config(Algorithm::kPasacPidLag);
+  config.ego_lane_change_mode = 512;
+  PasacAgent agent(config, test::state_low(), test::state_high());
+  const std::string ck = temp_path("mode512.ckpt");
+  agent.save_checkpoint(ck, false);
+  const auto loaded = PasacAgent::load_checkpoint(ck);
+  EXPECT_EQ(loaded->config().ego_lane_change_mode, 512);
+  EXPECT_EQ(loaded->make_policy().ego_lane_change_mode(), 512);  // what `agent export` and `agent watch` use
+  // Resuming with another mode is refused, naming both.
+  PasacConfig other = config;
+  other.ego_lane_change_mode = 0;
+  PasacAgent mode0(other, test::state_low(), test::state_high());
+  try {
+    mode0.restore_checkpoint(ck);
+    ADD_FAILURE() << "restored a mode-512 checkpoint into a mode-0 agent";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("ego_lane_change_mode 512 does not match this agent's 0"), std::string::npos)
+        << e.what();
+  }
+  // A version-2 checkpoint (before the mode): the mode-0 agent's file without the 4 bytes of its mode, the
+  // only bytes in which it differs from the mode-512 file.
+  const std::string ck0 = temp_path("mode0.ckpt");
+  mode0.save_checkpoint(ck0, false);
+  const std::string with_512 = read_bytes(ck).substr(kContainerHeader), with_0 = read_bytes(ck0).substr(kContainerHeader);
+  ASSERT_EQ(with_512.size(), with_0.size());
+  const auto differs = std::mismatch(with_512.begin(), with_512.end(), with_0.begin());
+  const auto at = static_cast<std::size_t>(differs.first - with_512.begin()) - 1;  // 512 = 00 02 00 00 (little-endian)
+  ASSERT_EQ(with_512.substr(at, 4), std::string("\x00\x02\x00\x00", 4));
+  ASSERT_EQ(with_512.substr(at + 4), with_0.substr(at + 4));
+  write_container_atomic(ck0, "LCPASACK", 2, with_0.substr(0, at) + with_0.substr(at + 4));
+  const auto old = PasacAgent::load_checkpoint(ck0);
+  EXPECT_EQ(old->config().ego_lane_change_mode, 0);
+  EXPECT_TRUE(old->learner().actor.params() == loaded->learner().actor.params());
+  std::filesystem::remove(ck);
+  std::filesystem::remove(ck0);
 }
 
 TEST(Policy, ActorBlindToItsAccelerationIgnoresAEgoAndKeepsTheSetting) {

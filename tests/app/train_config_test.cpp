@@ -24,6 +24,7 @@ TEST(TrainConfig, DefaultsAreThePapers) {
   EXPECT_EQ(c.train.total_steps, 400000);
   EXPECT_FALSE(training_reward_includes_collision(c));
   EXPECT_TRUE(training_reward_includes_collision(default_config("pasac")));
+  EXPECT_EQ(c.agent.ego_lane_change_mode, 0);
 }
 
 TEST(TrainConfig, WrittenConfigReadsBackIdentically) {
@@ -75,6 +76,33 @@ TEST(TrainConfig, BadInputIsRefusedNamingTheKey) {
   expect_error("", {"connection.unreachable_limit_s=nan"}, "connection.unreachable_limit_s");
   expect_error("", {"connection.retry_initial_s=20"}, "connection.retry_initial_s must be > 0 and <= connection.retry_max_s");
   expect_error("", {"connection.timeout=3"}, "unknown key connection.timeout");
+}
+
+TEST(TrainConfig, EgoLaneChangeModeIsReadWrittenAndChecked) {
+  TrainConfig c = default_config("pasac_pidlag");
+  apply_overrides(c, {"env.ego_lane_change_mode=512"});
+  EXPECT_EQ(c.agent.ego_lane_change_mode, 512);
+  EXPECT_NE(to_toml(c).find("\nego_lane_change_mode = 512\n"), std::string::npos) << to_toml(c);
+  const TrainConfig back = load_config(write_temp("lc_config_mode.toml", to_toml(c)), {});
+  EXPECT_EQ(back.agent.ego_lane_change_mode, 512);
+  EXPECT_EQ(load_config(write_temp("lc_config_mode.toml", "[env]\nego_lane_change_mode = 4095\n"), {})
+                .agent.ego_lane_change_mode, 4095);
+  expect_error("[env]\nego_lane_change_mode = 4096\n", {}, "env.ego_lane_change_mode: expected an integer in [0, 4095], got 4096");
+  expect_error("[env]\nego_lane_change_mode = -1\n", {}, "env.ego_lane_change_mode: expected an integer in [0, 4095], got -1");
+  expect_error("[env]\nego_lane_change_mode = 4294967808\n", {}, "got 4294967808");  // not wrapped to 512
+  expect_error("[env]\nego_lane_change_mode = 1.5\n", {}, "env.ego_lane_change_mode: expected an integer");
+  expect_error("[env]\nego_lane_change_mode = \"512\"\n", {}, "env.ego_lane_change_mode: expected an integer");
+  expect_error("", {"env.ego_lane_change_mode=nan"}, "env.ego_lane_change_mode");
+  expect_error("[agent]\nego_lane_change_mode = 512\n", {}, "unknown key agent.ego_lane_change_mode");
+  // A config built in code is checked too.
+  c.agent.ego_lane_change_mode = 5000;
+  try {
+    validate(c);
+    ADD_FAILURE() << "mode 5000 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("env.ego_lane_change_mode must be an integer in [0, 4095]"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(TrainConfig, ErrorsSayHowToFixThem) {

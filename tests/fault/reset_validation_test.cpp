@@ -101,6 +101,23 @@ TEST(ResetValidation, MessagesNameTheFieldTheValueAndTheRange) {
   EXPECT_NO_THROW(validate_reset_params(tiny, config));
 }
 
+TEST(ResetValidation, EgoLaneChangeModeOutside0To4095IsRefused) {
+  const LayoutConfig config;
+  for (int mode : {-1, 4096, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()}) {
+    ResetParams p;
+    p.ego_lane_change_mode = mode;
+    const std::string m = error_message([&] { validate_reset_params(p, config); });
+    EXPECT_NE(m.find("ego_lane_change_mode " + std::to_string(mode)), std::string::npos) << m;
+    EXPECT_NE(m.find("an integer in [0, 4095]"), std::string::npos) << m;
+  }
+  for (int mode : {0, 512, 4095}) {
+    ResetParams p;
+    p.ego_lane_change_mode = mode;
+    EXPECT_NO_THROW(validate_reset_params(p, config)) << mode;
+  }
+  EXPECT_EQ(ResetParams{}.ego_lane_change_mode, 0);
+}
+
 TEST(ResetValidation, AnInflowThatRoundsToZeroWritesNoFlowAndAnyOtherWritesOne) {
   const LayoutConfig config;
   for (double d : {1e-320, 1e-9, 2.9e-5}) {

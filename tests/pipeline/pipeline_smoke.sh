@@ -13,13 +13,15 @@ small=(--set agent.learning_starts=300 --set agent.batch_size=32 --set agent.buf
        --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]"
        --set train.log_every_steps=200 --set train.checkpoint_every_steps=500 --set env.time_limit_s=30)
 
-"$root/launch_scripts/train.sh" --runs-dir "$tmp/runs" --run-name smoke --total-steps 1000 --shield "${small[@]}"
+"$root/launch_scripts/train.sh" --runs-dir "$tmp/runs" --run-name smoke --total-steps 1000 --shield "${small[@]}" \
+  --set env.ego_lane_change_mode=512
 run="$tmp/runs/smoke"
 for f in config.toml progress.csv episodes.csv train.log checkpoints/latest.ckpt checkpoints/step_000000500.ckpt policy.lcp; do
   [ -s "$run/$f" ] || fail "training left no $run/$f"
 done
 grep -q '^total_steps = 1000$' "$run/config.toml" || fail "config.toml does not hold the override total_steps = 1000"
 grep -q '^lane_change_shield = true$' "$run/config.toml" || fail "config.toml does not hold --shield"
+grep -q '^ego_lane_change_mode = 512$' "$run/config.toml" || fail "config.toml does not hold env.ego_lane_change_mode = 512"
 head -1 "$run/progress.csv" | grep -q 'charts/episodic_return.*losses/qf1_loss.*lagrangian/lambda' || fail "progress.csv header"
 [ "$(tail -n +2 "$run/progress.csv" | wc -l)" -eq 5 ] || fail "progress.csv should have 5 rows (every 200 of 1000 steps)"
 [ "$(tail -n +2 "$run/episodes.csv" | wc -l)" -ge 1 ] || fail "episodes.csv has no finished episode"
@@ -43,6 +45,7 @@ grep -q '| 15 | sumo | ours | 2 |' "$tmp/eval/eval.md" || fail "eval.md table"
 # The policy keeps its training shield: evaluation says so, and no lane change is commanded from a state whose
 # target-lane gap is under 10 m or whose target-lane TTC is under 2.7 s (the row before the command).
 grep -q 'smoke: lane-change shield on' "$tmp/eval1.log" || fail "evaluation does not report the policy's lane-change shield"
+grep -q 'smoke: ego lane-change mode 512' "$tmp/eval1.log" || fail "evaluation does not use the policy's lane-change mode 512"
 awk -F, '
   NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
   {

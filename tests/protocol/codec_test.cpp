@@ -95,12 +95,15 @@ TEST(Codec, ResetParamsRoundTrip) {
   in.density_per_lane = false;
   in.ego_driver = EgoDriver::kSumo;
   in.time_limit_s = 55.5;
+  in.ego_lane_change_mode = 512;
   const ResetParams out = reset_params_from_request(json::parse(reset_request(in).dump()));
   EXPECT_EQ(out.seed, in.seed);
   EXPECT_EQ(out.density_veh_per_km, 18.0);
   EXPECT_FALSE(out.density_per_lane);
   EXPECT_EQ(out.ego_driver, EgoDriver::kSumo);
   EXPECT_EQ(out.time_limit_s, 55.5);
+  EXPECT_EQ(out.ego_lane_change_mode, 512);
+  EXPECT_EQ(reset_request(ResetParams{}).at("ego_lane_change_mode"), 0);
 }
 
 TEST(Codec, ResetParamsDefaultsWhenAbsent) {
@@ -110,6 +113,7 @@ TEST(Codec, ResetParamsDefaultsWhenAbsent) {
   EXPECT_TRUE(out.density_per_lane);
   EXPECT_EQ(out.ego_driver, EgoDriver::kAgent);
   EXPECT_EQ(out.time_limit_s, 200.0);
+  EXPECT_EQ(out.ego_lane_change_mode, 0);
 }
 
 TEST(Codec, ResetParamsBadFields) {
@@ -122,6 +126,36 @@ TEST(Codec, ResetParamsBadFields) {
   EXPECT_EQ(code_of([] { reset_params_from_request(json{{"ego_driver", "human"}}); }), "bad_request");
   EXPECT_EQ(code_of([] { reset_params_from_request(json{{"time_limit_s", 0}}); }), "bad_request");
   EXPECT_EQ(code_of([] { reset_params_from_request(parse_payload(R"({"time_limit_s": NaN})")); }), "bad_request");
+}
+
+TEST(Codec, EgoLaneChangeModeIsAnIntegerIn0To4095) {
+  for (const char* text : {R"({"ego_lane_change_mode": 0})", R"({"ego_lane_change_mode": 512})",
+                           R"({"ego_lane_change_mode": 4095})"})
+    EXPECT_EQ(reset_params_from_request(parse_payload(text)).ego_lane_change_mode,
+              parse_payload(text).at("ego_lane_change_mode").get<int>());
+  for (const char* value : {"-1", "4096", "18446744073709551615", "512.0", "1.5", "NaN", "Infinity", "1e999",
+                            "\"512\"", "true", "null", "[512]"}) {
+    const std::string text = std::string(R"({"ego_lane_change_mode": )") + value + "}";
+    try {
+      reset_params_from_request(parse_payload(text));
+      ADD_FAILURE() << text << " accepted";
+    } catch (const EnvError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(e.code, "bad_request") << text;
+      EXPECT_NE(m.find("ego_lane_change_mode"), std::string::npos) << m;
+      EXPECT_NE(m.find("[0, 4095]"), std::string::npos) << m;
+      EXPECT_NE(m.find("(got "), std::string::npos) << m;
+    }
+  }
+  const std::string m = [] {
+    try {
+      reset_params_from_request(parse_payload(R"({"ego_lane_change_mode": 4096})"));
+    } catch (const EnvError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }();
+  EXPECT_NE(m.find("(got 4096)"), std::string::npos) << m;
 }
 
 TEST(Codec, StepRequestTextRoundTrips) {

@@ -242,7 +242,8 @@ class LaneChangeEnvTest(unittest.TestCase):
         _, _, _, _, info = self.env.step({"lane_change": 0, "accel": 0.0})
         self.assertEqual(info["episode_step"], 1, "refused actions are not applied; the episode goes on")
         for options in ({"density_veh_per_km": 500}, {"time_limit_s": -1}, {"ego_driver": "nobody"},
-                        {"density_per_lane": "yes"}):
+                        {"density_per_lane": "yes"}, {"ego_lane_change_mode": 4096},
+                        {"ego_lane_change_mode": 1.5}):
             with self.assertRaises(BridgeError) as ctx:
                 self.env.reset(seed=1, options=options)
             self.assertEqual(ctx.exception.code, "bad_request", options)
@@ -251,6 +252,8 @@ class LaneChangeEnvTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "seed"):
             self.env.reset(seed=-3)
         obs, info = self.env.reset(seed=1, options={"time_limit_s": 1.0})  # the connection still serves
+        self.assertEqual(info["episode_step"], 0)
+        obs, info = self.env.reset(seed=1, options={"ego_lane_change_mode": np.int64(512), "time_limit_s": 1.0})
         self.assertEqual(info["episode_step"], 0)
 
     def test_second_client_is_busy(self):

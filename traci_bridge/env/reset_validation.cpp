@@ -52,6 +52,10 @@ void validate_reset_params(const ResetParams& params, const LayoutConfig& config
   if (!std::isfinite(params.time_limit_s) || params.time_limit_s <= 0.0)
     throw EnvError("bad_request", "reset: time_limit_s " + number_text(params.time_limit_s) +
                                       " is outside the accepted range: a finite number > 0 (s)");
+  if (params.ego_lane_change_mode < 0 || params.ego_lane_change_mode > kMaxLaneChangeMode)
+    throw EnvError("bad_request", "reset: ego_lane_change_mode " + std::to_string(params.ego_lane_change_mode) +
+                                      " is outside the accepted range: an integer in [0, " +
+                                      std::to_string(kMaxLaneChangeMode) + "] (a SUMO lane-change mode)");
 }
 
 }  // namespace lc

@@ -24,7 +24,6 @@ namespace {
 constexpr const char* kEgoId = "ego";              // the ego's SUMO id
 constexpr const char* kBridgeVersion = "0.1.0";    // reported in the handshake
 constexpr int kAgentSpeedMode = 32;                // all speed checks off: the commanded speed is obeyed
-constexpr int kAgentLaneChangeMode = 0;            // no lane changes of SUMO's own; TraCI's are executed
 constexpr double kLaneChangeDurationS = 1.0;       // how long a commanded lane change request stays active, s
 constexpr double kSublaneResolutionM = 0.8;        // --lateral-resolution in sublane mode, m
 
@@ -181,7 +180,8 @@ StepResult SumoEnvironment::reset(const ResetParams& params) {
   traci_call(conn, "reset: the ego was not inserted; setting it up", [&] {
     if (params.ego_driver == EgoDriver::kAgent) {
       libtraci::Vehicle::setSpeedMode(kEgoId, kAgentSpeedMode);
-      libtraci::Vehicle::setLaneChangeMode(kEgoId, kAgentLaneChangeMode);
+      // ResetParams::ego_lane_change_mode; the default 0: no lane changes of SUMO's own, TraCI's are executed.
+      libtraci::Vehicle::setLaneChangeMode(kEgoId, params.ego_lane_change_mode);
     }
     subscribe_episode(kEgoId, m.config.missing_gap_m, m.config.context_range_m);
   });
