@@ -16,9 +16,13 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def unfinished_runs(sweep):
-    """The runs whose state is not done, in the sweep file's order (SUMO's driver last: it needs no training)."""
-    todo = [r for r in sweep.runs if run_state.read_state(sweep, r).get("state") != run_state.DONE]
-    return [r for r in todo if r.kind == "policy"] + [r for r in todo if r.kind != "policy"]
+    """The runs whose state is not done: started ones first (they hold a checkpoint), then the others in the
+    sweep file's order, SUMO's driver last (it needs no training)."""
+    states = {r.id: run_state.read_state(sweep, r).get("state") for r in sweep.runs}
+    todo = [r for r in sweep.runs if states[r.id] != run_state.DONE]
+    started = [r for r in todo if r.kind == "policy" and states[r.id]]
+    fresh = [r for r in todo if r.kind == "policy" and not states[r.id]]
+    return started + fresh + [r for r in todo if r.kind != "policy"]
 
 
 def say(message):
