@@ -69,6 +69,8 @@ def run_local(sweep, parallel):
             minutes = (time.time() - started) / 60
             if code == 0:
                 say(f"{run.id} done after {minutes:.1f} min")
+            elif code == 75:
+                say(f"{run.id} is being run by another sweep process: left to it")
             elif code == 130:
                 interrupted.append(run.id)
                 say(f"{run.id} interrupted after {minutes:.1f} min (resumes on the next run)")
