@@ -14,6 +14,7 @@ The sweep file format: sweep/README.md.
 """
 import argparse
 import os
+import signal
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -60,6 +61,8 @@ def main(argv=None):
         print(f"sweep: {e}", file=sys.stderr)
         return 2
     try:
+        if args.command in ("list", "status"):
+            signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `status | head` ends quietly
         if args.command == "list":
             for r in sweep.runs:
                 print(f"{r.id}  {r.config or '(SUMO driver)'}  {' '.join(r.sets)}")
