@@ -59,6 +59,10 @@ struct ResetParams {
   double time_limit_s = 200.0;          // episode truncated after this much sim time, s
   int ego_lane_change_mode = 0;         // SUMO lane-change mode of an agent-driven ego, in [0, kMaxLaneChangeMode]
                                         // (0: every commanded change executed; 512: unsafe ones refused)
+  double accel_lag_alpha = 1.0;         // actuator lag of an agent-driven ego, in (0, 1]: the executed acceleration
+                                        // is a_{t-1} + alpha (a_cmd - a_{t-1}); 1: the command itself (no lag)
+  double jerk_weight = 0.005;           // r_jerk = -jerk_weight |a_t - a_{t-1}|, per m/s^2, finite and >= 0
+                                        // (0.005: the paper)
 };
 
 // The five reward terms of the paper (docs/design_choices.md, Environment), per step.
@@ -67,7 +71,7 @@ struct RewardTerms {
   double r_spd = 0.0;        // speed-band reward, when d_F0 >= 25 m
   double r_dis = 0.0;        // distance penalty, when d_F0 or d_R0 <= 25 m
   double r_collision = 0.0;  // -200 on the step the ego collides
-  double r_jerk = 0.0;       // -0.005 |a_t - a_{t-1}|
+  double r_jerk = 0.0;       // -jerk_weight |a_t - a_{t-1}| (jerk_weight 0.005 by default, the paper)
   // Sum of all five terms.
   double total() const { return r_lc + r_spd + r_dis + r_collision + r_jerk; }
 };
@@ -88,7 +92,7 @@ struct StepResult {
   bool lane_change_executed = false; // a lane change was executed on this step
   int lane_change_commanded = 0;     // lane_change as received (0 on non-decision steps it was ignored)
   double accel_commanded_mps2 = 0.0; // acceleration as received (before clipping)
-  double accel_executed_mps2 = 0.0;  // ego acceleration SUMO realised on this step
+  double accel_executed_mps2 = 0.0;  // ego acceleration SUMO realised on this step (after clipping and lag), m/s^2
   int ego_lane = 0;                  // ego lane index (0 = rightmost)
   double ego_pos_m = 0.0;            // ego front bumper position along the road, m
   double ego_speed_mps = 0.0;        // ego speed, m/s

@@ -248,8 +248,23 @@ json reset_request(const ResetParams& params) {
               {"density_per_lane", params.density_per_lane},
               {"ego_driver", ego_driver_name(params.ego_driver)},
               {"time_limit_s", params.time_limit_s},
-              {"ego_lane_change_mode", params.ego_lane_change_mode}};
+              {"ego_lane_change_mode", params.ego_lane_change_mode},
+              {"accel_lag_alpha", params.accel_lag_alpha},
+              {"jerk_weight", params.jerk_weight}};
 }
+
+namespace {
+
+// Reads request[key] as a number accepted by `ok`; anything else (another type, non-finite, out of range) is
+// bad_request naming the field, the accepted range and the value received.
+template <class Accept>
+double read_ranged_number(const json& value, const char* key, const char* range, Accept ok) {
+  if (value.is_number() && std::isfinite(value.get<double>()) && ok(value.get<double>())) return value.get<double>();
+  const std::string got = value.is_number() ? fmt::format("{}", value.get<double>()) : value.dump();
+  throw EnvError("bad_request", fmt::format("reset: field '{}' must be {} (got {})", key, range, got));
+}
+
+}  // namespace
 
 ResetParams reset_params_from_request(const json& request) {
   ResetParams params;
@@ -290,6 +305,12 @@ ResetParams reset_params_from_request(const json& request) {
                                                 kMaxLaneChangeMode, it->dump()));
     params.ego_lane_change_mode = static_cast<int>(it->get<std::uint64_t>());
   }
+  if (const auto it = request.find("accel_lag_alpha"); it != request.end())
+    params.accel_lag_alpha = read_ranged_number(*it, "accel_lag_alpha", "a number in (0, 1] (1: no lag)",
+                                                [](double x) { return x > 0.0 && x <= 1.0; });
+  if (const auto it = request.find("jerk_weight"); it != request.end())
+    params.jerk_weight = read_ranged_number(*it, "jerk_weight", "a finite number >= 0",
+                                            [](double x) { return x >= 0.0; });
   return params;
 }
 

@@ -19,6 +19,7 @@
 #include "bridge_link.hpp"
 #include "env_client.hpp"
 #include "eval_metrics.hpp"
+#include "decision_phase.hpp"
 #include "lane_change_shield.hpp"
 #include "policy.hpp"
 #include "step_csv.hpp"
@@ -128,6 +129,8 @@ class Evaluator {
       else
         spdlog::info("{}: lane-change shield off", c.label);
       spdlog::info("{}: ego lane-change mode {} (the policy's, from training)", c.label, policy.ego_lane_change_mode());
+      spdlog::info("{}: phase input {} (the policy's, from training)", c.label,
+                   agent::phase_input_name(policy.heads().phase_input));
       if (config_.agent.ego_lane_change_mode != 0 && config_.agent.ego_lane_change_mode != policy.ego_lane_change_mode())
         spdlog::warn("{}: env.ego_lane_change_mode {} of the config is not used: a policy is evaluated with the mode "
                      "it was trained with", c.label, config_.agent.ego_lane_change_mode);
@@ -206,6 +209,9 @@ class Evaluator {
       params.time_limit_s = config_.env.time_limit_s;
       params.ego_driver = policy ? EgoDriver::kAgent : EgoDriver::kSumo;
       params.ego_lane_change_mode = policy ? policy->ego_lane_change_mode() : 0;
+      // A policy drives with the config's actuator lag and jerk weight; SUMO's driver with the defaults.
+      params.accel_lag_alpha = policy ? config_.env.accel_lag_alpha : ResetParams{}.accel_lag_alpha;
+      params.jerk_weight = policy ? config_.env.jerk_weight : ResetParams{}.jerk_weight;
       // An episode a bridge failure cuts short is run again from the start, with the same seed.
       while (!stop_requested()) {
         try {
@@ -239,7 +245,7 @@ class Evaluator {
       Action action;
       if (policy) {
         const bool allowed = shielded_lane_change_allowed(obs, shield);
-        const agent::HybridAction a = policy->act(obs.state, allowed, true, unused_rng);
+        const agent::HybridAction a = policy->act(obs.state, allowed, true, unused_rng, steps_to_decision(obs));
         action = {a.accel_mps2, a.lane_change};
       }
       const StepResult r = link.client().step(action);

@@ -1,6 +1,7 @@
 #include "train_config.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <iomanip>
@@ -28,7 +29,7 @@ std::string fmt_double(double x) {
   // Shortest of 15 or 17 significant digits that reads back as x.
   std::ostringstream s;
   s << std::setprecision(15) << x;
-  if (std::stod(s.str()) != x) {
+  if (std::strtod(s.str().c_str(), nullptr) != x) {  // strtod: a subnormal x reads back (std::stod throws on it)
     s.str("");
     s << std::setprecision(std::numeric_limits<double>::max_digits10) << x;
   }
@@ -134,6 +135,9 @@ const std::vector<Field>& fields() {
     f.push_back(boolean("agent", "normalize_observations", "scale states from the env spec's bounds to [-1, 1] (true)", [](TrainConfig& c) -> bool& { return c.agent.normalize_observations; }));
     f.push_back(boolean("agent", "critic_action_scaled", "critics see (a_c - b) / k in [-1, 1] instead of m/s^2 (true)", [](TrainConfig& c) -> bool& { return c.agent.critic_action_scaled; }));
     f.push_back(boolean("agent", "actor_sees_accel", "the actor sees a_ego, as in the paper; false holds that input at 0 so the policy cannot respond to its own last acceleration (the critics still see it) (true)", [](TrainConfig& c) -> bool& { return c.agent.actor_sees_accel; }));
+    f.push_back({"agent", "phase_input", "decision-phase input of the actor and every critic: \"none\" (the state only, the paper), \"mask\" (one more input, 1 on a decision step, every 10th step, else 0) or \"countdown\" (one more input, steps to the next decision step / 10, in [0, 0.9]); kept with the exported policy",
+                 [](TrainConfig& c, const toml::value& v) { c.agent.phase_input = agent::parse_phase_input(as_string(v)); },
+                 [](const TrainConfig& c) { return quoted(agent::phase_input_name(c.agent.phase_input)); }});
     f.push_back(boolean("agent", "logprob_includes_scale", "log pi_c includes -log k, the density of a_c in m/s^2 (true)", [](TrainConfig& c) -> bool& { return c.agent.logprob_includes_scale; }));
     f.push_back(boolean("agent", "lane_change_shield", "mask lane changes into unsafe gaps when acting and in every target, and keep the mask with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.agent.lane_change_shield.enabled; }));
     f.push_back(number("agent", "shield_min_gap_m", "shield: least front and rear bumper gap on the target lane, m (10)", [](TrainConfig& c) -> double& { return c.agent.lane_change_shield.min_gap_m; }));
@@ -147,6 +151,16 @@ const std::vector<Field>& fields() {
     f.push_back({"pid", "pid_form", "\"positional\" (Stooke et al., OmniSafe) or \"incremental\" (the paper's pseudocode)",
                  [](TrainConfig& c, const toml::value& v) { c.agent.pid.form = agent::parse_pid_form(as_string(v)); },
                  [](const TrainConfig& c) { return quoted(agent::pid_form_name(c.agent.pid.form)); }});
+    f.push_back(number("pid", "delta_p_ema_alpha", "a_p in [0, 1): the P term uses p = a_p p + (1 - a_p) e, a moving average of the error starting at 0; 0 uses e itself, the paper's reading (0)", [](TrainConfig& c) -> double& { return c.agent.pid.delta_p_ema_alpha; }));
+    f.push_back(number("pid", "delta_d_ema_alpha", "a_d in [0, 1): the D term uses c = a_d c + (1 - a_d) Jc, a moving average of Jc starting at 0; 0 uses Jc itself, the paper's reading (0)", [](TrainConfig& c) -> double& { return c.agent.pid.delta_d_ema_alpha; }));
+    f.push_back({"pid", "d_delay_updates", "an integer in [1, 100000]: the D term is max(0, c - c of this many updates earlier), the oldest kept while fewer have run; 1 compares with the previous update, the paper's reading (1)",
+                 [](TrainConfig& c, const toml::value& v) {
+                   const std::int64_t x = as_int(v);
+                   if (x < 1 || x > agent::kMaxDDelayUpdates)
+                     throw std::invalid_argument("expected an integer in [1, " + std::to_string(agent::kMaxDDelayUpdates) + "], got " + std::to_string(x));
+                   c.agent.pid.d_delay_updates = static_cast<int>(x);
+                 },
+                 [](const TrainConfig& c) { return std::to_string(c.agent.pid.d_delay_updates); }});
     f.push_back(number("env", "density_veh_per_km", "training traffic density, veh/km (15)", [](TrainConfig& c) -> double& { return c.env.density_veh_per_km; }));
     f.push_back(boolean("env", "density_per_lane", "density counts vehicles per lane; false: both lanes together (true)", [](TrainConfig& c) -> bool& { return c.env.density_per_lane; }));
     f.push_back(number("env", "time_limit_s", "episode truncated after this much sim time, s (200)", [](TrainConfig& c) -> double& { return c.env.time_limit_s; }));
@@ -158,6 +172,8 @@ const std::vector<Field>& fields() {
                    c.agent.ego_lane_change_mode = static_cast<int>(x);
                  },
                  [](const TrainConfig& c) { return std::to_string(c.agent.ego_lane_change_mode); }});
+    f.push_back(number("env", "accel_lag_alpha", "actuator lag of the agent's ego, a number in (0, 1], sent with every training reset and every evaluation or watch reset of a policy: the executed acceleration is a_{t-1} + alpha (a_cmd - a_{t-1}), a_{t-1} the previous step's executed one (0 after a reset); 1 executes the command itself, the paper (1)", [](TrainConfig& c) -> double& { return c.env.accel_lag_alpha; }));
+    f.push_back(number("env", "jerk_weight", "r_jerk = -jerk_weight |a_t - a_{t-1}|, per m/s^2, a finite number >= 0, sent with every training reset and every evaluation or watch reset of a policy (SUMO's driver is evaluated with 0.005, the paper's weight) (0.005)", [](TrainConfig& c) -> double& { return c.env.jerk_weight; }));
     f.push_back({"env", "reward_collision", "r_collision in the training reward: \"auto\" (PASAC yes, PASAC-PIDLag no), \"include\", \"exclude\"",
                  [](TrainConfig& c, const toml::value& v) {
                    const std::string s = as_string(v);
@@ -294,6 +310,10 @@ void validate(const TrainConfig& c) {
   require(std::isfinite(c.env.density_veh_per_km) && c.env.density_veh_per_km > 0 && c.env.density_veh_per_km <= 150,
           "env.density_veh_per_km must be in (0, 150]");
   require(std::isfinite(c.env.time_limit_s) && c.env.time_limit_s > 0, "env.time_limit_s must be > 0");
+  require(std::isfinite(c.env.accel_lag_alpha) && c.env.accel_lag_alpha > 0 && c.env.accel_lag_alpha <= 1,
+          "env.accel_lag_alpha must be a number in (0, 1] (1: no lag), got " + fmt_double(c.env.accel_lag_alpha));
+  require(std::isfinite(c.env.jerk_weight) && c.env.jerk_weight >= 0,
+          "env.jerk_weight must be a finite number >= 0, got " + fmt_double(c.env.jerk_weight));
   require(c.train.total_steps > 0, "train.total_steps must be > 0");
   require(std::isfinite(c.train.updates_per_step) && c.train.updates_per_step >= 0 && c.train.updates_per_step <= 16,
           "train.updates_per_step must be in [0, 16]");

@@ -16,6 +16,9 @@ struct EnvSettings {
   double density_veh_per_km = 15.0;    // training density, veh/km (per lane if density_per_lane)
   bool density_per_lane = true;        // density counts vehicles per lane (false: both lanes together)
   double time_limit_s = 200.0;         // episode truncated after this much sim time, s
+  double accel_lag_alpha = 1.0;        // actuator lag of the agent's ego, in (0, 1]: executed a_t = a_{t-1} +
+                                       // alpha (a_cmd - a_{t-1}); 1: the command itself (the paper)
+  double jerk_weight = 0.005;          // r_jerk = -jerk_weight |a_t - a_{t-1}|, per m/s^2, >= 0 (0.005: the paper)
   std::string reward_collision = "auto";  // r_collision in the training reward: "auto" (PASAC yes,
                                           // PASAC-PIDLag no, as the paper), "include", "exclude"
   // env.ego_lane_change_mode lives in PasacConfig::ego_lane_change_mode: checkpoints and policies keep it.

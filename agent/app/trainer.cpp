@@ -30,6 +30,7 @@
 #include "checkpoint_writer.hpp"
 #include "env_client.hpp"
 #include "json_codec.hpp"
+#include "decision_phase.hpp"
 #include "lane_change_shield.hpp"
 #include "pasac_agent.hpp"
 #include "stop_signal.hpp"
@@ -69,6 +70,7 @@ struct PendingTransition {
   int lane_change = 0;                         // a_d
   double reward = 0.0, cost = 0.0;             // r, c
   bool terminated = false, allowed = true, next_allowed = true;
+  int steps_to_decision = 0, next_steps_to_decision = 0;  // env steps from s / s' to the next decision step
   bool episode_end = false;                    // s' ends an episode with episode_cost
   double episode_cost = 0.0;                   // cost of that episode
 };
@@ -100,6 +102,8 @@ ResetParams episode_params(const TrainConfig& config, std::uint64_t seed) {
   p.time_limit_s = config.env.time_limit_s;
   p.ego_driver = EgoDriver::kAgent;
   p.ego_lane_change_mode = config.agent.ego_lane_change_mode;
+  p.accel_lag_alpha = config.env.accel_lag_alpha;
+  p.jerk_weight = config.env.jerk_weight;
   return p;
 }
 
@@ -336,9 +340,9 @@ class Trainer {
       a.lane_change = allowed && act_rng_.below(2) == 1 ? 1 : 0;
       return a;
     }
-    if (!config_.train.overlap) return agent_->act(obs.state, allowed, false);
+    if (!config_.train.overlap) return agent_->act(obs.state, allowed, false, steps_to_decision(obs));
     std::lock_guard lock(policy_mu_);
-    return acting_policy_.act(obs.state, allowed, false, act_rng_);
+    return acting_policy_.act(obs.state, allowed, false, act_rng_, steps_to_decision(obs));
   }
 
   void record_step(Worker& w, const agent::HybridAction& action, const StepResult& next) {
@@ -353,6 +357,8 @@ class Trainer {
     t.terminated = next.terminated;
     t.allowed = allowed;
     t.next_allowed = allowed_at(next);
+    t.steps_to_decision = steps_to_decision(w.obs);
+    t.next_steps_to_decision = steps_to_decision(next);
 
     EpisodeStats& e = w.episode;
     ++e.length;
@@ -402,6 +408,8 @@ class Trainer {
       tr.terminated = t.terminated;
       tr.lane_change_allowed = t.allowed;
       tr.next_lane_change_allowed = t.next_allowed;
+      tr.steps_to_decision = t.steps_to_decision;
+      tr.next_steps_to_decision = t.next_steps_to_decision;
       agent_->observe(tr);
       if (t.episode_end) agent_->record_episode_cost(t.episode_cost);
     }

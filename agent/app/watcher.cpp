@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "bridge_link.hpp"
+#include "decision_phase.hpp"
 #include "lane_change_shield.hpp"
 #include "pasac_agent.hpp"
 #include "stop_signal.hpp"
@@ -113,6 +114,8 @@ class Watcher {
     params.time_limit_s = config_.env.time_limit_s;
     params.ego_driver = EgoDriver::kAgent;
     params.ego_lane_change_mode = policy_->ego_lane_change_mode();
+    params.accel_lag_alpha = config_.env.accel_lag_alpha;
+    params.jerk_weight = config_.env.jerk_weight;
     agent::Rng unused_rng(0);  // deterministic acting draws nothing
     try {
       std::optional<StepResult> first;
@@ -128,7 +131,7 @@ class Watcher {
       int steps = 0, lane_changes = 0;
       while (!stop_requested()) {
         const bool allowed = shielded_lane_change_allowed(obs, policy_->shield());
-        const agent::HybridAction a = policy_->act(obs.state, allowed, true, unused_rng);
+        const agent::HybridAction a = policy_->act(obs.state, allowed, true, unused_rng, steps_to_decision(obs));
         const StepResult r = link.client().step(Action{a.accel_mps2, a.lane_change});
         ret += r.reward;
         cost += r.cost;

@@ -41,6 +41,10 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   w.put(c.seed);
   put_version2_fields(w, c.lane_change_shield, c.actor_sees_accel);
   put_version3_fields(w, c.ego_lane_change_mode);
+  w.put(c.pid.delta_p_ema_alpha);
+  w.put(c.pid.delta_d_ema_alpha);
+  w.put(static_cast<std::int32_t>(c.pid.d_delay_updates));
+  put_phase_input(w, c.phase_input);
 }
 
 PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
@@ -68,6 +72,12 @@ PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
   c.seed = r.get<std::uint64_t>("seed");
   if (version >= 2) get_version2_fields(r, c.lane_change_shield, c.actor_sees_accel);
   if (version >= 3) get_version3_fields(r, c.ego_lane_change_mode);
+  if (version >= 4) {
+    c.pid.delta_p_ema_alpha = r.get<double>("pid delta_p_ema_alpha");
+    c.pid.delta_d_ema_alpha = r.get<double>("pid delta_d_ema_alpha");
+    c.pid.d_delay_updates = r.get<std::int32_t>("pid d_delay_updates");
+    c.phase_input = get_phase_input(r);
+  }
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {
@@ -157,6 +167,9 @@ void PasacAgent::write_state(BinaryWriter& w, bool include_buffer) const {
   w.put(pid.previous_jc);
   w.put(pid.lambda);
   w.put(pid.updates);
+  w.put(pid.p_ema);
+  w.put(static_cast<std::uint32_t>(pid.d_history.size()));
+  for (double x : pid.d_history) w.put(x);
   w.put(static_cast<std::uint32_t>(jc_window_.size()));
   for (double x : jc_window_) w.put(x);
   w.put(env_steps_);
@@ -177,7 +190,7 @@ void PasacAgent::write_state(BinaryWriter& w, bool include_buffer) const {
   }
 }
 
-void PasacAgent::read_state(BinaryReader& r, const std::string& path) {
+void PasacAgent::read_state(BinaryReader& r, const std::string& path, std::uint32_t version) {
   auto& L = learner_;
   get_net(r, L.actor, "actor");
   get_net(r, L.q1, "q1");
@@ -195,7 +208,21 @@ void PasacAgent::read_state(BinaryReader& r, const std::string& path) {
   pid.previous_jc = r.get<double>("pid previous Jc");
   pid.lambda = r.get<double>("pid lambda");
   pid.updates = r.get<std::uint64_t>("pid updates");
-  pid_.set_state(pid);
+  if (version >= 4) {
+    pid.p_ema = r.get<double>("pid p_ema");
+    const auto held = r.get<std::uint32_t>("pid D history size");
+    if (held >= static_cast<std::uint32_t>(config_.pid.d_delay_updates))
+      throw CheckpointError(path + ": PID D history holds " + std::to_string(held) +
+                            " values, more than pid.d_delay_updates - 1 = " + std::to_string(config_.pid.d_delay_updates - 1));
+    for (std::uint32_t i = 0; i < held; ++i) pid.d_history.push_back(r.get<double>("pid D history"));
+  } else if (pid.updates > 0) {
+    pid.p_ema = pid.previous_jc - config_.pid.cost_limit;  // the error of the last update: p before smoothing existed
+  }
+  try {
+    pid_.set_state(pid);
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError(path + ": " + e.what());
+  }
   const auto window = r.get<std::uint32_t>("Jc window size");
   if (window > static_cast<std::uint32_t>(config_.jc_window_episodes))
     throw CheckpointError(path + ": Jc window holds " + std::to_string(window) + " episodes, more than jc_window_episodes");
@@ -248,7 +275,7 @@ std::unique_ptr<PasacAgent> PasacAgent::load_checkpoint(const std::string& path)
   BinaryReader r(payload);
   const Header header = header_of(r, path, version);
   auto agent = std::make_unique<PasacAgent>(header.config, header.low, header.high);
-  agent->read_state_of(r, path);
+  agent->read_state_of(r, path, version);
   return agent;
 }
 
@@ -275,12 +302,15 @@ void PasacAgent::restore_checkpoint(const std::string& path) {
     throw CheckpointError(path + ": ego_lane_change_mode " + std::to_string(c.ego_lane_change_mode) +
                           " does not match this agent's " + std::to_string(config_.ego_lane_change_mode) +
                           " (env.ego_lane_change_mode of the run)");
-  read_state_of(r, path);
+  if (c.phase_input != config_.phase_input)
+    throw CheckpointError(path + ": phase_input " + phase_input_name(c.phase_input) + " does not match this agent's " +
+                          phase_input_name(config_.phase_input) + " (agent.phase_input of the run)");
+  read_state_of(r, path, version);
 }
 
-void PasacAgent::read_state_of(BinaryReader& r, const std::string& path) {
+void PasacAgent::read_state_of(BinaryReader& r, const std::string& path, std::uint32_t version) {
   try {
-    read_state(r, path);
+    read_state(r, path, version);
   } catch (const CheckpointError& e) {
     throw CheckpointError(std::string(e.what()).rfind(path, 0) == 0 ? e.what() : path + ": " + e.what());
   }

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "nn/mlp.hpp"
+#include "pasac_config.hpp"
 #include "rng.hpp"
 
 namespace lc::agent {
@@ -22,9 +23,10 @@ struct HeadConstants {
   double accel_bias = -2.4;              // b, m/s^2
   bool logprob_includes_scale = true;    // log pi_c includes -log k
   bool actor_sees_accel = true;          // false: the actor's a_ego input is held at 0
+  PhaseInput phase_input = PhaseInput::kNone;  // decision-phase input after the state (none: no such input)
 };
 
-// The actor's input from a scaled state matrix (state_dim x n): x itself, or x with the a_ego row zeroed
+// The actor's input from a scaled state matrix (input_dim x n): x itself, or x with the a_ego row zeroed
 // (written to scratch) when the actor must not see it.
 template <class T>
 const nn::Matrix<T>& actor_input(const nn::Matrix<T>& x, const HeadConstants& heads, nn::Matrix<T>& scratch) {

@@ -33,17 +33,18 @@ PasacAgent::PasacAgent(const PasacConfig& config, std::vector<double> state_low,
   if (normalizer_.size() != static_cast<std::size_t>(config.state_dim))
     throw std::invalid_argument("PasacAgent: state bounds have " + std::to_string(normalizer_.size()) +
                                 " entries, state_dim is " + std::to_string(config.state_dim));
-  batch_.resize(config.state_dim, config.batch_size);
+  batch_.resize(config.input_dim(), config.batch_size);
   indices_.resize(static_cast<std::size_t>(config.batch_size));
   noise_.resize(config.batch_size);
   next_noise_.resize(config.batch_size);
   act_ws_.resize(learner_.actor.sizes(), 1);
-  act_input_.resize(config.state_dim, 1);
+  act_input_.resize(config.input_dim(), 1);
 }
 
-HybridAction PasacAgent::act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic) {
+HybridAction PasacAgent::act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic,
+                             int steps_to_decision) {
   return act_with_actor(learner_.actor, act_ws_, act_input_, normalizer_, learner_.heads(), raw_state,
-                        lane_change_allowed, deterministic, act_rng_);
+                        lane_change_allowed, deterministic, act_rng_, steps_to_decision);
 }
 
 HybridAction PasacAgent::random_action(bool lane_change_allowed) {
@@ -64,7 +65,7 @@ UpdateMetrics PasacAgent::update() {
     throw std::logic_error("PasacAgent::update: the buffer holds " + std::to_string(buffer_.size()) +
                            " transitions, fewer than one batch (" + std::to_string(config_.batch_size) + ")");
   buffer_.sample_indices(config_.batch_size, indices_);
-  buffer_.gather(indices_, normalizer_, batch_);
+  buffer_.gather(indices_, normalizer_, batch_, config_.phase_input);
   noise_rng_.fill_normal(next_noise_.data(), next_noise_.size());
   noise_rng_.fill_normal(noise_.data(), noise_.size());
   UpdateMetrics metrics;

@@ -35,15 +35,18 @@ struct UpdateMetrics {
 class PasacAgent {
  public:
   // Version of the checkpoint file format.
-  static constexpr std::uint32_t kCheckpointVersion = 3;  // 2 adds the lane-change shield, 3 the ego's
-                                                          // lane-change mode; 1 and 2 still load
+  static constexpr std::uint32_t kCheckpointVersion = 4;  // 2 adds the lane-change shield, 3 the ego's
+                                                          // lane-change mode, 4 the PID smoothing and the
+                                                          // phase input; 1 to 3 still load
 
   // A fresh agent; state_low/high (state_dim each) are the env spec's bounds used for scaling.
   // Throws std::invalid_argument on a bad config or bounds.
   PasacAgent(const PasacConfig& config, std::vector<double> state_low, std::vector<double> state_high);
 
-  // Action from the current actor for a raw state (stochastic unless deterministic), using the act RNG.
-  HybridAction act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic);
+  // Action from the current actor for a raw state (stochastic unless deterministic), using the act RNG;
+  // steps_to_decision (env steps to the next decision step, 0 on one) feeds the phase input if configured.
+  HybridAction act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic,
+                   int steps_to_decision = 0);
   // Uniform random action (before learning starts): a_c ~ U[b - k, b + k], a_d ~ U{0,1} when allowed.
   HybridAction random_action(bool lane_change_allowed);
   // Stores a transition in the replay buffer and counts an env step.
@@ -73,8 +76,8 @@ class PasacAgent {
   static void write_checkpoint_file(const std::string& path, const std::string& payload);
   // Builds an agent from a checkpoint (its own config); throws CheckpointError saying why a file is refused.
   static std::unique_ptr<PasacAgent> load_checkpoint(const std::string& path);
-  // Restores a checkpoint into this agent; refuses (CheckpointError) a different algorithm, shape, state size or
-  // ego lane-change mode.
+  // Restores a checkpoint into this agent; refuses (CheckpointError) a different algorithm, shape, state size,
+  // ego lane-change mode or phase input.
   void restore_checkpoint(const std::string& path);
   // Writes the actor and the scaling as a policy file for Policy::load.
   void export_policy(const std::string& path) const;
@@ -110,9 +113,9 @@ class PasacAgent {
 
  private:
   void write_state(BinaryWriter& w, bool include_buffer) const;
-  void read_state(BinaryReader& r, const std::string& path);
+  void read_state(BinaryReader& r, const std::string& path, std::uint32_t version);
   // read_state with every error prefixed by the file's path.
-  void read_state_of(BinaryReader& r, const std::string& path);
+  void read_state_of(BinaryReader& r, const std::string& path, std::uint32_t version);
 
   PasacConfig config_;                 // settings
   ObsNormalizer normalizer_;           // raw -> scaled state
@@ -128,7 +131,7 @@ class PasacAgent {
   nn::RowArray<float> noise_;          // noise at s, (1 x batch)
   nn::RowArray<float> next_noise_;     // noise at s', (1 x batch)
   nn::MlpWorkspace<float> act_ws_;     // one-column actor activations
-  nn::Matrix<float> act_input_;        // scaled state, (state_dim x 1)
+  nn::Matrix<float> act_input_;        // scaled state and phase input, (input_dim x 1)
   std::uint64_t env_steps_ = 0;        // observe() calls
   std::uint64_t grad_steps_ = 0;       // update() calls
   std::uint64_t episodes_ = 0;         // record_episode_cost() calls

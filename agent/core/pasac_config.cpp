@@ -23,6 +23,33 @@ PidForm parse_pid_form(const std::string& name) {
 
 std::string pid_form_name(PidForm form) { return form == PidForm::kPositional ? "positional" : "incremental"; }
 
+PhaseInput parse_phase_input(const std::string& name) {
+  if (name == "none") return PhaseInput::kNone;
+  if (name == "mask") return PhaseInput::kMask;
+  if (name == "countdown") return PhaseInput::kCountdown;
+  throw std::invalid_argument("unknown phase_input '" + name + "' (expected none, mask or countdown)");
+}
+
+std::string phase_input_name(PhaseInput phase) {
+  switch (phase) {
+    case PhaseInput::kNone: return "none";
+    case PhaseInput::kMask: return "mask";
+    case PhaseInput::kCountdown: return "countdown";
+  }
+  return "unknown";
+}
+
+int phase_input_width(PhaseInput phase) { return phase == PhaseInput::kNone ? 0 : 1; }
+
+double phase_feature(PhaseInput phase, int steps_to_decision) {
+  if (steps_to_decision < 0 || steps_to_decision >= kDecisionPeriodSteps)
+    throw std::invalid_argument("steps_to_decision " + std::to_string(steps_to_decision) + " is outside [0, " +
+                                std::to_string(kDecisionPeriodSteps - 1) + "]");
+  if (phase == PhaseInput::kMask) return steps_to_decision == 0 ? 1.0 : 0.0;
+  if (phase == PhaseInput::kCountdown) return static_cast<double>(steps_to_decision) / kDecisionPeriodSteps;
+  return 0.0;
+}
+
 void validate_ego_lane_change_mode(int mode) {
   if (mode < 0 || mode > kMaxEgoLaneChangeMode)
     throw std::invalid_argument("ego_lane_change_mode " + std::to_string(mode) + " is outside [0, " +
@@ -64,6 +91,14 @@ void PasacConfig::validate() const {
   require(finite(pid.cost_limit) && pid.cost_limit >= 0, "pid.cost_limit must be finite and >= 0");
   require(finite(pid.lambda_init) && pid.lambda_init >= 0, "pid.lambda_init must be finite and >= 0");
   require(pid.form == PidForm::kPositional || pid.form == PidForm::kIncremental, "pid.form unknown");
+  require(finite(pid.delta_p_ema_alpha) && pid.delta_p_ema_alpha >= 0 && pid.delta_p_ema_alpha < 1,
+          "pid.delta_p_ema_alpha must be in [0, 1)");
+  require(finite(pid.delta_d_ema_alpha) && pid.delta_d_ema_alpha >= 0 && pid.delta_d_ema_alpha < 1,
+          "pid.delta_d_ema_alpha must be in [0, 1)");
+  require(pid.d_delay_updates >= 1 && pid.d_delay_updates <= kMaxDDelayUpdates,
+          "pid.d_delay_updates must be in [1, " + std::to_string(kMaxDDelayUpdates) + "]");
+  require(phase_input == PhaseInput::kNone || phase_input == PhaseInput::kMask || phase_input == PhaseInput::kCountdown,
+          "phase_input unknown");
   require(jc_window_episodes > 0, "jc_window_episodes must be > 0");
   lane_change_shield.validate();
   validate_ego_lane_change_mode(ego_lane_change_mode);
@@ -75,14 +110,14 @@ void ShieldSettings::validate() const {
 }
 
 std::vector<int> PasacConfig::actor_sizes() const {
-  std::vector<int> sizes{state_dim};
+  std::vector<int> sizes{input_dim()};
   sizes.insert(sizes.end(), actor_hidden.begin(), actor_hidden.end());
   sizes.push_back(4);
   return sizes;
 }
 
 std::vector<int> PasacConfig::critic_sizes() const {
-  std::vector<int> sizes{state_dim + 1};
+  std::vector<int> sizes{input_dim() + 1};
   sizes.insert(sizes.end(), critic_hidden.begin(), critic_hidden.end());
   sizes.push_back(2);
   return sizes;

@@ -19,6 +19,16 @@ enum class PidForm : std::uint32_t {
   kIncremental = 1,  // I += e; lambda = max(0, lambda + Kp e + Ki I + Kd de)            (paper's pseudocode)
 };
 
+// Which decision-phase input the actor and the critics get besides the state (agent.phase_input).
+enum class PhaseInput : std::uint32_t {
+  kNone = 0,       // the state only (the paper)
+  kMask = 1,       // one more input: 1 on a decision step, else 0
+  kCountdown = 2,  // one more input: steps to the next decision step / kDecisionPeriodSteps, in [0, 0.9]
+};
+
+// Env steps from one lane-change decision step to the next (lc::kDecisionPeriodSteps of the protocol).
+inline constexpr int kDecisionPeriodSteps = 10;
+
 // Parses "pasac" / "pasac_pidlag" (also "pasac-pidlag"); throws std::invalid_argument naming the value.
 Algorithm parse_algorithm(const std::string& name);
 // "pasac" or "pasac_pidlag".
@@ -27,6 +37,16 @@ std::string algorithm_name(Algorithm algorithm);
 PidForm parse_pid_form(const std::string& name);
 // "positional" or "incremental".
 std::string pid_form_name(PidForm form);
+// Parses "none" / "mask" / "countdown"; throws std::invalid_argument naming the value.
+PhaseInput parse_phase_input(const std::string& name);
+// "none", "mask" or "countdown".
+std::string phase_input_name(PhaseInput phase);
+// Network inputs the phase adds: 0 for none, else 1.
+int phase_input_width(PhaseInput phase);
+// The phase input of a state steps_to_decision env steps before the next decision step (0 on a decision step):
+// mask 1 or 0, countdown steps_to_decision / kDecisionPeriodSteps (none: 0). Throws std::invalid_argument
+// when steps_to_decision is outside [0, kDecisionPeriodSteps - 1].
+double phase_feature(PhaseInput phase, int steps_to_decision);
 
 // Highest SUMO lane-change mode (12 bits; lc::kMaxLaneChangeMode of the protocol).
 inline constexpr int kMaxEgoLaneChangeMode = 4095;
@@ -42,7 +62,13 @@ struct PidConfig {
   double cost_limit = 0.0;     // d: allowed mean episode cost (undiscounted), cost units
   double lambda_init = 0.001;  // lambda before the first update (positional: also the initial I)
   PidForm form = PidForm::kPositional;  // pid_form
+  double delta_p_ema_alpha = 0.0;  // a_p in [0, 1): P uses p = a_p p + (1 - a_p) e (0: e itself)
+  double delta_d_ema_alpha = 0.0;  // a_d in [0, 1): D uses c = a_d c + (1 - a_d) Jc (0: Jc itself)
+  int d_delay_updates = 1;         // D = max(0, c - c of this many updates ago), updates, in [1, kMaxDDelayUpdates]
 };
+
+// Longest D delay, updates (the PID keeps that many smoothed Jc values).
+inline constexpr int kMaxDDelayUpdates = 100000;
 
 // The lane-change shield (not in the paper): a change is offered to the policy only when the target lane's
 // gaps and TTCs are above these limits. Applied to the lane-change mask when acting and in every target,
@@ -80,6 +106,7 @@ struct PasacConfig {
   bool normalize_observations = true;   // scale states from [state_low, state_high] to [-1, 1]
   bool critic_action_scaled = true;     // critics see (a_c - b) / k in [-1, 1] instead of raw m/s^2
   bool actor_sees_accel = true;         // the actor sees a_ego (the paper's state); false holds that input at 0
+  PhaseInput phase_input = PhaseInput::kNone;  // decision-phase input of the actor and every critic (none: the paper)
   PidConfig pid;                        // PID Lagrangian (PASAC-PIDLag only)
   ShieldSettings lane_change_shield;    // lane-change shield (off: the paper)
   int ego_lane_change_mode = 0;         // env.ego_lane_change_mode: the ego's SUMO lane-change mode sent with
@@ -91,9 +118,11 @@ struct PasacConfig {
   void validate() const;
   // True for PASAC-PIDLag.
   bool uses_cost() const { return algorithm == Algorithm::kPasacPidLag; }
-  // Actor layer sizes {state_dim, actor_hidden..., 4} (mean, log-std, 2 logits).
+  // Network input width besides the action: state_dim plus the phase input's width.
+  int input_dim() const { return state_dim + phase_input_width(phase_input); }
+  // Actor layer sizes {input_dim, actor_hidden..., 4} (mean, log-std, 2 logits).
   std::vector<int> actor_sizes() const;
-  // Critic layer sizes {state_dim + 1, critic_hidden..., 2} (one Q per discrete action).
+  // Critic layer sizes {input_dim + 1, critic_hidden..., 2} (one Q per discrete action).
   std::vector<int> critic_sizes() const;
 };
 

@@ -18,8 +18,8 @@ namespace lc::agent {
 // One minibatch of transitions, one column per sample.
 template <class T>
 struct Batch {
-  nn::Matrix<T> state;        // normalised s, (state_dim x batch)
-  nn::Matrix<T> next_state;   // normalised s', (state_dim x batch)
+  nn::Matrix<T> state;        // normalised s, then its phase input if configured, (input_dim x batch)
+  nn::Matrix<T> next_state;   // normalised s', then its phase input if configured, (input_dim x batch)
   nn::RowArray<T> accel;      // a_c taken, m/s^2, (1 x batch)
   Eigen::Array<int, 1, Eigen::Dynamic> lane_change;  // a_d taken in {0, 1}, (1 x batch)
   nn::RowArray<T> reward;     // r, (1 x batch)
@@ -28,10 +28,10 @@ struct Batch {
   nn::RowArray<T> allowed;    // lane_change_allowed at s, (1 x batch)
   nn::RowArray<T> next_allowed;  // lane_change_allowed at s', (1 x batch)
 
-  // Allocates every field for this many samples.
-  void resize(int state_dim, int batch) {
-    state.resize(state_dim, batch);
-    next_state.resize(state_dim, batch);
+  // Allocates every field for this many samples (input_dim: PasacConfig::input_dim()).
+  void resize(int input_dim, int batch) {
+    state.resize(input_dim, batch);
+    next_state.resize(input_dim, batch);
     for (auto* row : {&accel, &reward, &cost, &terminated, &allowed, &next_allowed}) row->resize(batch);
     lane_change.resize(batch);
   }
@@ -78,6 +78,7 @@ class PasacLearner {
     heads_.accel_bias = config.accel_bias;
     heads_.logprob_includes_scale = config.logprob_includes_scale;
     heads_.actor_sees_accel = config.actor_sees_accel;
+    heads_.phase_input = config.phase_input;
     actor.init_pytorch_default(init_rng);
     q1.init_pytorch_default(init_rng);
     q2.init_pytorch_default(init_rng);
@@ -104,9 +105,9 @@ class PasacLearner {
     ws_q1_.resize(q1.sizes(), batch);  // its hidden deltas serve every critic's backward pass
     ws_q2_.resize(q1.sizes(), batch, false);
     ws_qc_.resize(q1.sizes(), batch, false);
-    critic_in_.resize(config_.state_dim + 1, batch);
-    actor_in_.resize(config_.state_dim, batch);
-    critic_in_next_.resize(config_.state_dim + 1, batch);
+    critic_in_.resize(config_.input_dim() + 1, batch);
+    actor_in_.resize(config_.input_dim(), batch);
+    critic_in_next_.resize(config_.input_dim() + 1, batch);
     pol_.resize(batch);
     pol_next_.resize(batch);
     for (auto* row : {&target_, &target_cost_, &grad_feat_, &grad_part_}) row->resize(batch);
@@ -135,7 +136,7 @@ class PasacLearner {
   ActorStats compute_actor_grads(const Batch<T>& batch, const Row& noise, double lambda) {
     reserve(batch.size());
     const int n = batch.size();
-    const int sd = config_.state_dim;
+    const int sd = config_.input_dim();  // row of the critics' action input
     const bool cost = config_.uses_cost();
     const T alpha = static_cast<T>(config_.alpha);
     const T lam = cost ? static_cast<T>(lambda) : T(0);
@@ -277,7 +278,7 @@ class PasacLearner {
     const Matrix& actor_x = actor_input(state, heads_, actor_in_);
     actor.forward(actor_x, ws_actor_);
     evaluate_policy(ws_actor_.output(), noise, allowed, heads_, pol);
-    critic_input.topRows(config_.state_dim) = state;
+    critic_input.topRows(config_.input_dim()) = state;
     write_action_feature(pol, critic_input);
     c1.forward(critic_input, ws_q1_);
     c2.forward(critic_input, ws_q2_);
@@ -286,7 +287,7 @@ class PasacLearner {
   }
   // Writes the critic action input row from a policy sample: tanh(u) = (a_c - b)/k if scaled, else a_c.
   void write_action_feature(const PolicySample<T>& pol, Matrix& input) const {
-    const int row = config_.state_dim;
+    const int row = config_.input_dim();
     if (config_.critic_action_scaled) input.row(row) = pol.tanh_u.matrix();
     else input.row(row) = pol.accel.matrix();
   }
@@ -295,7 +296,7 @@ class PasacLearner {
   CriticStats critic_pass(const Batch<T>& batch, const Row& next_noise, bool step_each) {
     reserve(batch.size());
     const int n = batch.size();
-    const int sd = config_.state_dim;
+    const int sd = config_.input_dim();  // row of the critics' action input
     const T alpha = static_cast<T>(config_.alpha), gamma = static_cast<T>(config_.gamma);
     const bool cost = config_.uses_cost();
     // Targets: a' ~ pi(.|s'), exact expectation over the discrete action, mask at s'. The target critics
@@ -361,10 +362,10 @@ class PasacLearner {
   int batch_ = 0;         // batch size the buffers hold
   nn::MlpWorkspace<T> ws_actor_;               // actor at s' (critic step), then at s (actor step)
   nn::MlpWorkspace<T> ws_q1_, ws_q2_, ws_qc_;  // target critics at s', online critics (critic step, actor step)
-  Matrix critic_in_;       // [s; action feature], (state_dim+1 x batch)
-  Matrix critic_in_next_;  // [s'; action feature of a'], (state_dim+1 x batch)
+  Matrix critic_in_;       // [s; phase; action feature], (input_dim+1 x batch)
+  Matrix critic_in_next_;  // [s'; phase; action feature of a'], (input_dim+1 x batch)
   PolicySample<T> pol_, pol_next_;  // policy at s and at s'
-  Matrix actor_in_;        // the actor's input when it must not see a_ego, (state_dim x batch)
+  Matrix actor_in_;        // the actor's input when it must not see a_ego, (input_dim x batch)
   Row target_;             // y, (1 x batch)
   Row target_cost_;        // y_c, (1 x batch)
   Row grad_feat_;          // dLoss/d(critic action input), (1 x batch)

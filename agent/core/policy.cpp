@@ -13,8 +13,13 @@ constexpr char kPolicyMagic[9] = "LCPOLICY";
 
 HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>& ws, nn::Matrix<float>& input,
                             const ObsNormalizer& normalizer, const HeadConstants& heads,
-                            std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng) {
-  const auto dim = static_cast<std::size_t>(actor.in_size());
+                            std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng,
+                            int steps_to_decision) {
+  const auto dim = normalizer.size();
+  if (static_cast<std::size_t>(actor.in_size()) != dim + static_cast<std::size_t>(phase_input_width(heads.phase_input)))
+    throw std::invalid_argument("act: the actor has " + std::to_string(actor.in_size()) + " inputs, expected " +
+                                std::to_string(dim) + " state entries and the phase input " +
+                                phase_input_name(heads.phase_input));
   if (raw_state.size() != dim)
     throw std::invalid_argument("act: state has " + std::to_string(raw_state.size()) + " entries, expected " + std::to_string(dim));
   for (std::size_t i = 0; i < dim; ++i)
@@ -22,6 +27,8 @@ HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>
   if (ws.batch != 1) ws.resize(actor.sizes(), 1);
   if (input.rows() != actor.in_size() || input.cols() != 1) input.resize(actor.in_size(), 1);
   normalizer.apply(raw_state.data(), input.data());
+  const double phase = phase_feature(heads.phase_input, steps_to_decision);  // checks the range in every mode
+  if (heads.phase_input != PhaseInput::kNone) input(static_cast<Eigen::Index>(dim), 0) = static_cast<float>(phase);
   if (!heads.actor_sees_accel && input.rows() > kAccelStateRow) input(kAccelStateRow, 0) = 0.0F;
   actor.forward(input, ws);
   return act_from_output<float>(ws.output().col(0), lane_change_allowed, deterministic, heads, rng);
@@ -49,6 +56,15 @@ void get_version3_fields(BinaryReader& r, int& ego_lane_change_mode) {
   ego_lane_change_mode = r.get<std::int32_t>("ego_lane_change_mode");
 }
 
+void put_phase_input(BinaryWriter& w, PhaseInput phase) { w.put(static_cast<std::uint32_t>(phase)); }
+
+PhaseInput get_phase_input(BinaryReader& r) {
+  const auto code = r.get<std::uint32_t>("phase_input");
+  if (code > static_cast<std::uint32_t>(PhaseInput::kCountdown))
+    throw CheckpointError("unknown phase_input code " + std::to_string(code));
+  return static_cast<PhaseInput>(code);
+}
+
 Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, ShieldSettings shield,
                int ego_lane_change_mode)
     : actor_(std::move(actor)),
@@ -56,8 +72,10 @@ Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants hea
       heads_(heads),
       shield_(shield),
       ego_lane_change_mode_(ego_lane_change_mode) {
-  if (normalizer_.size() != static_cast<std::size_t>(actor_.in_size()))
-    throw std::invalid_argument("Policy: normalizer size does not match the actor input");
+  if (normalizer_.size() + static_cast<std::size_t>(phase_input_width(heads_.phase_input)) !=
+      static_cast<std::size_t>(actor_.in_size()))
+    throw std::invalid_argument("Policy: normalizer size and phase input " + phase_input_name(heads_.phase_input) +
+                                " do not match the actor input");
   if (actor_.out_size() != 4) throw std::invalid_argument("Policy: actor must have 4 outputs");
   shield_.validate();
   validate_ego_lane_change_mode(ego_lane_change_mode_);
@@ -65,8 +83,10 @@ Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants hea
   input_.resize(actor_.in_size(), 1);
 }
 
-HybridAction Policy::act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng) {
-  return act_with_actor(actor_, ws_, input_, normalizer_, heads_, raw_state, lane_change_allowed, deterministic, rng);
+HybridAction Policy::act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng,
+                         int steps_to_decision) {
+  return act_with_actor(actor_, ws_, input_, normalizer_, heads_, raw_state, lane_change_allowed, deterministic, rng,
+                        steps_to_decision);
 }
 
 void Policy::set_actor_params(const nn::Vector<float>& params) {
@@ -94,6 +114,7 @@ void Policy::save(const std::string& path) const {
   w.put(static_cast<std::uint8_t>(normalizer_.enabled()));
   put_version2_fields(w, shield_, heads_.actor_sees_accel);
   put_version3_fields(w, ego_lane_change_mode_);
+  put_phase_input(w, heads_.phase_input);
   write_container_atomic(path, kPolicyMagic, kFileVersion, w.bytes());
 }
 
@@ -123,7 +144,7 @@ Policy Policy::load(const std::string& path) {
   heads.accel_bias = r.get<double>("accel_bias");
   heads.logprob_includes_scale = r.get<std::uint8_t>("logprob_includes_scale") != 0;
   const auto dim = r.get<std::uint32_t>("normalizer size");
-  if (dim != static_cast<std::uint32_t>(sizes.front()))
+  if (dim != static_cast<std::uint32_t>(sizes.front()) && dim + 1 != static_cast<std::uint32_t>(sizes.front()))
     throw CheckpointError(path + ": normalizer size " + std::to_string(dim) + " does not match the actor input " +
                           std::to_string(sizes.front()));
   std::vector<double> low(dim), high(dim);
@@ -134,6 +155,13 @@ Policy Policy::load(const std::string& path) {
   if (version >= 2) get_version2_fields(r, shield, heads.actor_sees_accel);
   int ego_lane_change_mode = 0;
   if (version >= 3) get_version3_fields(r, ego_lane_change_mode);
+  if (version >= 4) {
+    try {
+      heads.phase_input = get_phase_input(r);
+    } catch (const CheckpointError& e) {
+      throw CheckpointError(path + ": " + e.what());
+    }
+  }
   if (r.remaining() != 0) throw CheckpointError(path + ": " + std::to_string(r.remaining()) + " unread payload bytes");
   try {
     return Policy(std::move(actor), ObsNormalizer(low, high, enabled), heads, shield, ego_lane_change_mode);

@@ -15,10 +15,12 @@
 
 namespace lc::agent {
 
-// Acts with an actor: scales raw_state, runs the actor on one column, applies the heads.
+// Acts with an actor: scales raw_state, appends the phase input of steps_to_decision (heads.phase_input), runs
+// the actor on one column, applies the heads.
 HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>& ws, nn::Matrix<float>& input,
                             const ObsNormalizer& normalizer, const HeadConstants& heads,
-                            std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng);
+                            std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng,
+                            int steps_to_decision);
 
 // The fields that version 2 of policy and checkpoint files adds, in file order: the lane-change shield
 // (enabled u8, min_gap_m, min_ttc_s f64) and actor_sees_accel (u8).
@@ -29,12 +31,16 @@ void get_version2_fields(BinaryReader& r, ShieldSettings& shield, bool& actor_se
 void put_version3_fields(BinaryWriter& w, int ego_lane_change_mode);
 // Reads the field put_version3_fields writes (no range check: PasacConfig and Policy validate it).
 void get_version3_fields(BinaryReader& r, int& ego_lane_change_mode);
+// The field that version 4 of policy files adds, also in checkpoints: the phase input (u32).
+void put_phase_input(BinaryWriter& w, PhaseInput phase);
+// Reads the field put_phase_input writes; throws CheckpointError on an unknown code.
+PhaseInput get_phase_input(BinaryReader& r);
 
 class Policy {
  public:
-  // Version of the exported policy file format (2 adds the lane-change shield, 3 the ego's lane-change mode;
-  // 1 and 2 still load, with the shield off / mode 0).
-  static constexpr std::uint32_t kFileVersion = 3;
+  // Version of the exported policy file format (2 adds the lane-change shield, 3 the ego's lane-change mode,
+  // 4 the phase input; 1 to 3 still load, with the shield off / mode 0 / no phase input).
+  static constexpr std::uint32_t kFileVersion = 4;
 
   Policy() = default;
   // A policy from an actor, its observation scaling, head constants, shield and the ego's lane-change mode.
@@ -47,8 +53,10 @@ class Policy {
   void save(const std::string& path) const;
 
   // Action for a raw state: deterministic a_c = b + k tanh(mu), a_d = argmax (masked); else sampled with rng.
-  // Throws std::invalid_argument on a wrong state length or a non-finite state value.
-  HybridAction act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng);
+  // steps_to_decision: env steps to the next decision step (0 on one), the phase input if the policy has one.
+  // Throws std::invalid_argument on a wrong state length, a non-finite state value or a phase out of range.
+  HybridAction act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng,
+                   int steps_to_decision = 0);
 
   // Actor network.
   const nn::Mlp<float>& actor() const { return actor_; }
@@ -70,7 +78,7 @@ class Policy {
   ShieldSettings shield_;              // lane-change shield of training
   int ego_lane_change_mode_ = 0;       // ego's SUMO lane-change mode of training, in [0, 4095]
   nn::MlpWorkspace<float> ws_;         // one-column activations
-  nn::Matrix<float> input_;            // scaled state, (state_dim x 1)
+  nn::Matrix<float> input_;            // scaled state and phase input, (input_dim x 1)
 };
 
 }  // namespace lc::agent

@@ -29,6 +29,10 @@ void ReplayBuffer::add(const Transition& t) {
   if (!std::isfinite(t.cost)) throw std::invalid_argument("ReplayBuffer::add: cost is not finite");
   if (t.lane_change != 0 && t.lane_change != 1)
     throw std::invalid_argument("ReplayBuffer::add: lane_change must be 0 or 1, got " + std::to_string(t.lane_change));
+  for (const int steps : {t.steps_to_decision, t.next_steps_to_decision})
+    if (steps < 0 || steps >= kDecisionPeriodSteps)
+      throw std::invalid_argument("ReplayBuffer::add: steps to the next decision step must be in [0, " +
+                                  std::to_string(kDecisionPeriodSteps - 1) + "], got " + std::to_string(steps));
   float* row = &values_[static_cast<std::size_t>(next_ * stride_)];
   for (int i = 0; i < state_dim_; ++i) {
     row[i] = static_cast<float>(t.state[i]);
@@ -40,8 +44,8 @@ void ReplayBuffer::add(const Transition& t) {
   std::uint8_t* flag = &flags_[static_cast<std::size_t>(next_ * 4)];
   flag[0] = static_cast<std::uint8_t>(t.lane_change);
   flag[1] = t.terminated ? 1 : 0;
-  flag[2] = t.lane_change_allowed ? 1 : 0;
-  flag[3] = t.next_lane_change_allowed ? 1 : 0;
+  flag[2] = static_cast<std::uint8_t>((t.lane_change_allowed ? 1 : 0) | t.steps_to_decision << 1);
+  flag[3] = static_cast<std::uint8_t>((t.next_lane_change_allowed ? 1 : 0) | t.next_steps_to_decision << 1);
   next_ = (next_ + 1) % capacity_;
   if (size_ < capacity_) ++size_;
   ++total_added_;
@@ -54,9 +58,10 @@ void ReplayBuffer::sample_indices(int n, std::vector<std::int64_t>& indices) {
 }
 
 void ReplayBuffer::gather(const std::vector<std::int64_t>& indices, const ObsNormalizer& normalizer,
-                          Batch<float>& batch) const {
+                          Batch<float>& batch, PhaseInput phase) const {
   const int n = static_cast<int>(indices.size());
-  if (batch.size() != n || batch.state.rows() != state_dim_) batch.resize(state_dim_, n);
+  const int rows = state_dim_ + phase_input_width(phase);
+  if (batch.size() != n || batch.state.rows() != rows) batch.resize(rows, n);
   if (normalizer.size() != static_cast<std::size_t>(state_dim_))
     throw std::invalid_argument("ReplayBuffer::gather: normalizer has " + std::to_string(normalizer.size()) +
                                 " entries, state_dim is " + std::to_string(state_dim_));
@@ -78,8 +83,12 @@ void ReplayBuffer::gather(const std::vector<std::int64_t>& indices, const ObsNor
     batch.cost(j) = row[2 * state_dim_ + 2];
     batch.lane_change(j) = flag[0];
     batch.terminated(j) = flag[1] ? 1.0f : 0.0f;
-    batch.allowed(j) = flag[2] ? 1.0f : 0.0f;
-    batch.next_allowed(j) = flag[3] ? 1.0f : 0.0f;
+    batch.allowed(j) = (flag[2] & 1) ? 1.0f : 0.0f;
+    batch.next_allowed(j) = (flag[3] & 1) ? 1.0f : 0.0f;
+    if (rows > state_dim_) {
+      batch.state(state_dim_, j) = static_cast<float>(phase_feature(phase, flag[2] >> 1));
+      batch.next_state(state_dim_, j) = static_cast<float>(phase_feature(phase, flag[3] >> 1));
+    }
   }
 }
 
@@ -92,6 +101,12 @@ void ReplayBuffer::restore(std::int64_t size, std::int64_t next, std::uint64_t t
   if (size < 0 || size > capacity_ || next < 0 || next >= capacity_ || (size < capacity_ && next != size))
     throw std::invalid_argument("ReplayBuffer::restore: inconsistent size " + std::to_string(size) + " / next " +
                                 std::to_string(next) + " for capacity " + std::to_string(capacity_));
+  for (std::int64_t i = 0; i < size; ++i)
+    for (int k = 2; k < 4; ++k)
+      if ((flags[i * 4 + k] >> 1) >= kDecisionPeriodSteps)
+        throw std::invalid_argument("ReplayBuffer::restore: slot " + std::to_string(i) + " holds a decision phase of " +
+                                    std::to_string(flags[i * 4 + k] >> 1) + " steps, outside [0, " +
+                                    std::to_string(kDecisionPeriodSteps - 1) + "]");
   std::memcpy(values_.get(), values, static_cast<std::size_t>(size * stride_) * sizeof(float));
   std::memcpy(flags_.get(), flags, static_cast<std::size_t>(size * 4));
   size_ = size;

@@ -1,6 +1,8 @@
 // Replay buffer: fixed capacity ring of transitions in single precision, uniform sampling with its own
 // seeded RNG. Stores raw states; scaling happens when a batch is gathered.
 // Memory: capacity * ((2 state_dim + 3) * 4 + 4) bytes, i.e. 96 MB for 1e6 transitions of a 10-dim state.
+// The decision phase of s and s' (steps to the next decision step) shares the mask bytes: bit 0 is the mask,
+// bits 1-4 the steps.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +27,8 @@ struct Transition {
   bool terminated = false;             // s' terminal (collision): no bootstrap
   bool lane_change_allowed = true;     // mask at s
   bool next_lane_change_allowed = true;  // mask at s'
+  int steps_to_decision = 0;           // env steps from s to the next decision step, [0, kDecisionPeriodSteps - 1]
+  int next_steps_to_decision = 0;      // the same for s'
 };
 
 class ReplayBuffer {
@@ -33,12 +37,14 @@ class ReplayBuffer {
   ReplayBuffer(std::int64_t capacity, int state_dim, std::uint64_t seed);
 
   // Appends a transition, overwriting the oldest when full. Throws std::invalid_argument on a wrong
-  // state length, a non-finite value or lane_change outside {0, 1}.
+  // state length, a non-finite value, lane_change outside {0, 1} or a phase outside [0, kDecisionPeriodSteps - 1].
   void add(const Transition& t);
   // Draws n indices uniformly (with replacement) from the stored transitions; throws if empty.
   void sample_indices(int n, std::vector<std::int64_t>& indices);
-  // Copies the transitions at indices into batch (resized if needed), scaling states with normalizer.
-  void gather(const std::vector<std::int64_t>& indices, const ObsNormalizer& normalizer, Batch<float>& batch) const;
+  // Copies the transitions at indices into batch (resized if needed), scaling states with normalizer; with a
+  // phase input, each state's column ends with its phase_feature().
+  void gather(const std::vector<std::int64_t>& indices, const ObsNormalizer& normalizer, Batch<float>& batch,
+              PhaseInput phase = PhaseInput::kNone) const;
 
   // Stored transitions.
   std::int64_t size() const { return size_; }
@@ -64,11 +70,12 @@ class ReplayBuffer {
 
   // Raw storage (for checkpoints), slots [0, size()) valid: (capacity x (2 state_dim + 3)) floats.
   const float* values() const { return values_.get(); }
-  // Flag bytes, slots [0, size()) valid: (capacity x 4).
+  // Flag bytes, slots [0, size()) valid: (capacity x 4): a_d, terminated, then mask | steps << 1 at s and at s'.
   const std::uint8_t* flags() const { return flags_.get(); }
   // Floats per slot: s, s', a_c, r, c.
   std::int64_t stride() const { return stride_; }
-  // Restores the first `size` slots and the ring position (checkpoint load); throws on inconsistent sizes.
+  // Restores the first `size` slots and the ring position (checkpoint load); throws on inconsistent sizes or
+  // a stored phase outside [0, kDecisionPeriodSteps - 1].
   void restore(std::int64_t size, std::int64_t next, std::uint64_t total_added, const float* values,
                const std::uint8_t* flags);
 
@@ -77,7 +84,7 @@ class ReplayBuffer {
   int state_dim_;                 // state width
   std::int64_t stride_;           // floats per slot: s, s', a_c, r, c
   std::unique_ptr<float[]> values_;         // (capacity x stride) floats, uninitialised until written
-  std::unique_ptr<std::uint8_t[]> flags_;   // (capacity x 4): a_d, terminated, allowed, next allowed
+  std::unique_ptr<std::uint8_t[]> flags_;   // (capacity x 4): a_d, terminated, allowed | steps << 1 at s and s'
   std::int64_t size_ = 0;         // filled slots
   std::int64_t next_ = 0;         // slot of the next add
   std::uint64_t total_added_ = 0; // adds so far

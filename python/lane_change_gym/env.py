@@ -95,7 +95,8 @@ class LaneChangeEnv(_Base):
 
     def reset(self, *, seed=None, options=None):
         """Starts an episode; returns (obs, info). options: density_veh_per_km, density_per_lane,
-        time_limit_s, ego_driver, ego_lane_change_mode (merged over default_options)."""
+        time_limit_s, ego_driver, ego_lane_change_mode, accel_lag_alpha, jerk_weight (merged over
+        default_options)."""
         self._send_reset(seed, options)
         return self._receive_reset()
 

@@ -7,7 +7,7 @@ import numpy as np
 from .protocol import BridgeError
 
 RESET_OPTIONS = ("density_veh_per_km", "density_per_lane", "time_limit_s", "ego_driver",
-                 "ego_lane_change_mode")  # reset() options
+                 "ego_lane_change_mode", "accel_lag_alpha", "jerk_weight")  # reset() options
 MAX_SEED = 2**64 - 1  # largest seed the bridge accepts
 _REPLY_FIELDS = ("state", "reward", "reward_terms", "cost", "ttc_leader_s", "ttc_follower_s", "terminated",
                  "truncated", "lane_change_allowed", "info")  # fields every reset/step reply has

@@ -5,6 +5,7 @@ add_executable(agent_core_tests
   nn_test.cpp
   float_kernels_test.cpp
   pid_lagrangian_test.cpp
+  phase_input_test.cpp
   replay_buffer_test.cpp
   checkpoint_test.cpp
   threading_test.cpp)

@@ -26,7 +26,8 @@ inline PasacConfig tiny_agent_config(Algorithm algorithm) {
   return c;
 }
 
-// Feeds n random transitions (drawn from rng) and records an episode cost every 10.
+// Feeds n random transitions (drawn from rng) and records an episode cost every 10; a decision step every 10
+// transitions, each transition carrying its phase (steps to the next decision step) at s and s'.
 inline void feed(PasacAgent& agent, int n, Rng& rng) {
   for (int i = 0; i < n; ++i) {
     std::array<double, 10> s{}, s2{};
@@ -35,7 +36,8 @@ inline void feed(PasacAgent& agent, int n, Rng& rng) {
       s2[k] = rng.uniform(0, 20);
     }
     const bool allowed = i % 10 == 0;
-    const HybridAction a = agent.act(s, allowed, false);
+    const int steps = (10 - i % 10) % 10, next_steps = (10 - (i + 1) % 10) % 10;
+    const HybridAction a = agent.act(s, allowed, false, steps);
     Transition t;
     t.state = s;
     t.next_state = s2;
@@ -46,6 +48,8 @@ inline void feed(PasacAgent& agent, int n, Rng& rng) {
     t.terminated = i % 17 == 16;
     t.lane_change_allowed = allowed;
     t.next_lane_change_allowed = (i + 1) % 10 == 0;
+    t.steps_to_decision = steps;
+    t.next_steps_to_decision = next_steps;
     agent.observe(t);
     if (i % 10 == 9) agent.record_episode_cost(rng.uniform(0, 5));
   }

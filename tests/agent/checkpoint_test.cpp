@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -45,6 +46,10 @@ void expect_same_state(const PasacAgent& a, const PasacAgent& b) {
   EXPECT_EQ(x.actor_opt.step_count(), y.actor_opt.step_count());
   EXPECT_EQ(a.lambda(), b.lambda());
   EXPECT_EQ(a.pid().state().integral, b.pid().state().integral);
+  EXPECT_EQ(a.pid().state().previous_jc, b.pid().state().previous_jc);
+  EXPECT_EQ(a.pid().state().p_ema, b.pid().state().p_ema);
+  EXPECT_EQ(a.pid().state().d_history, b.pid().state().d_history);
+  EXPECT_EQ(a.pid().state().updates, b.pid().state().updates);
   EXPECT_EQ(a.jc_window(), b.jc_window());
   EXPECT_EQ(a.env_steps(), b.env_steps());
   EXPECT_EQ(a.grad_steps(), b.grad_steps());
@@ -132,7 +137,7 @@ TEST_F(CorruptFile, TruncatedFileIsRefused) {
 TEST_F(CorruptFile, OtherVersionIsRefused) {
   bytes[8] = static_cast<char>(bytes[8] + 1);
   write_bytes(path, bytes);
-  EXPECT_NE(load_error().find("unsupported version 4"), std::string::npos) << load_error();
+  EXPECT_NE(load_error().find("unsupported version 5"), std::string::npos) << load_error();
 }
 
 TEST_F(CorruptFile, WrongMagicIsRefused) {
@@ -251,7 +256,7 @@ TEST(Policy, KeepsTheLaneChangeShieldAndReadsVersion1Files) {
   EXPECT_EQ(shielded.shield().min_gap_m, 12.5);
   EXPECT_EQ(shielded.shield().min_ttc_s, 3.0);
   // A policy file of version 1 (before the shield) loads with the shield off and the same actor.
-  rewrite_as_version(path, "LCPOLICY", 1, 1 + 8 + 8 + 1 + 4);
+  rewrite_as_version(path, "LCPOLICY", 1, 1 + 8 + 8 + 1 + 4 + 4);
   const Policy old = Policy::load(path);
   EXPECT_FALSE(old.shield().enabled);
   EXPECT_TRUE(old.actor().params() == shielded.actor().params());
@@ -275,7 +280,7 @@ TEST(Policy, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
   const Policy loaded = Policy::load(path);
   EXPECT_EQ(loaded.ego_lane_change_mode(), 512);
   // A policy file of version 2 (before the mode) loads with mode 0, its shield and the same actor.
-  rewrite_as_version(path, "LCPOLICY", 2, 4);
+  rewrite_as_version(path, "LCPOLICY", 2, 4 + 4);
   const Policy old = Policy::load(path);
   EXPECT_EQ(old.ego_lane_change_mode(), 0);
   EXPECT_TRUE(old.shield().enabled);
@@ -287,6 +292,102 @@ TEST(Policy, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
   bad.ego_lane_change_mode = 4096;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
   EXPECT_THROW(Policy(loaded.actor(), loaded.normalizer(), loaded.heads(), {}, -1), std::invalid_argument);
+}
+
+// Offset of the ego's lane-change mode (version 3) in a checkpoint payload: the config echo before it
+// (README, "Checkpoint format").
+std::size_t mode_offset(const PasacConfig& c) {
+  return 4 + 4 + 7 * 8 + 4 + 8 + 8 + 8 + (4 + 4 * c.actor_hidden.size()) + (4 + 4 * c.critic_hidden.size()) + 4 * 8 + 3 +
+         5 * 8 + 4 + 4 + 8 + (1 + 8 + 8 + 1);
+}
+
+// A checkpoint payload of `agent` without the fields version 4 added: the 24 bytes after the ego's lane-change
+// mode (PID smoothing, phase input) and, after the PID state, p_ema and the D history, which the Jc window,
+// the counters, the RNGs and the buffer (if saved with it) follow.
+std::string without_version4_fields(const std::string& payload, const PasacAgent& agent, bool with_buffer) {
+  const std::size_t config_at = mode_offset(agent.config()) + 4;
+  std::int32_t delay = 0;
+  std::memcpy(&delay, payload.data() + config_at + 16, 4);
+  EXPECT_EQ(delay, agent.config().pid.d_delay_updates) << "the version-4 config fields are not where expected";
+  const auto& buffer = agent.buffer();
+  std::size_t tail = 4 + 8 * agent.jc_window().size() + 3 * 8 + 3 * 4 * 8 + 1;
+  if (with_buffer) tail += 8 + 8 + 8 + static_cast<std::size_t>(buffer.size() * (buffer.stride() * 4 + 4));
+  const std::size_t pid_fields = 8 + 4 + 8 * agent.pid().state().d_history.size();
+  const std::size_t pid_at = payload.size() - tail - pid_fields;
+  return payload.substr(0, config_at) + payload.substr(config_at + 24, pid_at - config_at - 24) +
+         payload.substr(pid_at + pid_fields);
+}
+
+TEST(Checkpoint, ReadsVersion3FilesAndContinuesAsTheVersion4File) {
+  // A PIDLag run mid-way, with its buffer: the version-3 file (without the smoothing and phase fields) loads
+  // with the neutral smoothing state and continues bit for bit like the file it came from.
+  auto agent = make_agent(Algorithm::kPasacPidLag);
+  Rng data(8);
+  feed(*agent, 40, data);
+  for (int i = 0; i < 6; ++i) agent->update();
+  ASSERT_GT(agent->pid().state().updates, 0u);
+  const std::string ck = temp_path("v4.ckpt"), ck3 = temp_path("v3.ckpt");
+  agent->save_checkpoint(ck, true);
+  write_container_atomic(ck3, "LCPASACK", 3, without_version4_fields(read_bytes(ck).substr(kContainerHeader), *agent, true));
+  auto now = PasacAgent::load_checkpoint(ck);
+  auto old = PasacAgent::load_checkpoint(ck3);
+  expect_same_state(*now, *old);
+  EXPECT_EQ(old->config().pid.delta_p_ema_alpha, 0.0);
+  EXPECT_EQ(old->config().pid.d_delay_updates, 1);
+  EXPECT_EQ(old->config().phase_input, PhaseInput::kNone);
+  auto restored = make_agent(Algorithm::kPasacPidLag);
+  restored->restore_checkpoint(ck3);
+  for (int i = 0; i < 8; ++i) {
+    for (auto* a : {now.get(), old.get(), restored.get()}) {
+      a->update();
+      if (i == 3) a->record_episode_cost(4.0);
+    }
+  }
+  expect_same_state(*now, *old);
+  expect_same_state(*now, *restored);
+  std::filesystem::remove(ck);
+  std::filesystem::remove(ck3);
+}
+
+TEST(Checkpoint, ResumeWithSmoothedPidAndPhaseInputContinuesBitForBit) {
+  PasacConfig config = tiny_agent_config(Algorithm::kPasacPidLag);
+  config.pid.delta_p_ema_alpha = 0.95;
+  config.pid.delta_d_ema_alpha = 0.9;
+  config.pid.d_delay_updates = 4;
+  config.pid.kd = 0.5;
+  config.phase_input = PhaseInput::kMask;
+  PasacAgent straight(config, test::state_low(), test::state_high());
+  auto first = std::make_unique<PasacAgent>(config, test::state_low(), test::state_high());
+  Rng data_a(4), data_b(4);
+  feed(straight, 30, data_a);
+  feed(*first, 30, data_b);
+  const int total = 14, before = 6;
+  for (int i = 0; i < total; ++i) {
+    straight.update();
+    if (i % 3 == 2) straight.record_episode_cost(1.5 * i);
+  }
+  for (int i = 0; i < before; ++i) {
+    first->update();
+    if (i % 3 == 2) first->record_episode_cost(1.5 * i);
+  }
+  ASSERT_EQ(first->pid().state().d_history.size(), 3u);
+  const std::string path = temp_path("resume_smoothed.ckpt");
+  first->save_checkpoint(path, true);
+  first.reset();
+  auto resumed = PasacAgent::load_checkpoint(path);
+  EXPECT_EQ(resumed->config().pid.d_delay_updates, 4);
+  EXPECT_EQ(resumed->config().pid.delta_p_ema_alpha, 0.95);
+  for (int i = before; i < total; ++i) {
+    resumed->update();
+    if (i % 3 == 2) resumed->record_episode_cost(1.5 * i);
+  }
+  expect_same_state(straight, *resumed);
+  // A run with a shorter delay cannot take that D history.
+  PasacConfig shorter = config;
+  shorter.pid.d_delay_updates = 2;
+  PasacAgent other(shorter, test::state_low(), test::state_high());
+  EXPECT_THROW(other.restore_checkpoint(path), CheckpointError);
+  std::filesystem::remove(path);
 }
 
 TEST(Checkpoint, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
@@ -319,7 +420,8 @@ TEST(Checkpoint, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
   const auto at = static_cast<std::size_t>(differs.first - with_512.begin()) - 1;  // 512 = 00 02 00 00 (little-endian)
   ASSERT_EQ(with_512.substr(at, 4), std::string("\x00\x02\x00\x00", 4));
   ASSERT_EQ(with_512.substr(at + 4), with_0.substr(at + 4));
-  write_container_atomic(ck0, "LCPASACK", 2, with_0.substr(0, at) + with_0.substr(at + 4));
+  const std::string v3 = without_version4_fields(with_0, mode0, false);
+  write_container_atomic(ck0, "LCPASACK", 2, v3.substr(0, at) + v3.substr(at + 4));
   const auto old = PasacAgent::load_checkpoint(ck0);
   EXPECT_EQ(old->config().ego_lane_change_mode, 0);
   EXPECT_TRUE(old->learner().actor.params() == loaded->learner().actor.params());

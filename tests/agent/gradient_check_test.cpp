@@ -37,25 +37,34 @@ void expect_gradient_matches(nn::Vector<double>& params, const nn::Vector<double
 struct Case {
   Algorithm algorithm;
   bool critic_action_scaled;
+  PhaseInput phase_input = PhaseInput::kNone;  // countdown: one more network input
 };
 
 // Readable test parameter in gtest output.
 void PrintTo(const Case& c, std::ostream* os) {
-  *os << algorithm_name(c.algorithm) << (c.critic_action_scaled ? " scaled action" : " raw action");
+  *os << algorithm_name(c.algorithm) << (c.critic_action_scaled ? " scaled action" : " raw action") << " phase "
+      << phase_input_name(c.phase_input);
 }
 
 class GradientCheck : public ::testing::TestWithParam<Case> {
  protected:
   void SetUp() override {
     config = test::small_config(GetParam().algorithm, GetParam().critic_action_scaled);
-    Rng init(11);
+    config.phase_input = GetParam().phase_input;
+    // With the 11-wide input, seed 11 leaves a last-layer hidden unit of the actor off on this batch, so some
+    // output weights have no gradient at all and their checks would be vacuous; seed 13 does not.
+    Rng init(GetParam().phase_input == PhaseInput::kNone ? 11 : 13);
     learner = std::make_unique<Learner>(config, init);
     // Make the targets differ from the online critics, as they do after training starts.
     Rng perturb(5);
     for (auto* net : {&learner->q1_target, &learner->q2_target, &learner->qc_target})
       for (Eigen::Index i = 0; i < net->num_params(); ++i) net->params()(i) += 0.1 * perturb.normal_pair()[0];
     Rng data(3);
-    batch = test::random_batch<double>(config.state_dim, config.batch_size, data);
+    batch = test::random_batch<double>(config.input_dim(), config.batch_size, data);
+    for (int j = 0; j < batch.size() && config.input_dim() > config.state_dim; ++j) {
+      batch.state(config.state_dim, j) = phase_feature(config.phase_input, j % kDecisionPeriodSteps);
+      batch.next_state(config.state_dim, j) = phase_feature(config.phase_input, (j + 1) % kDecisionPeriodSteps);
+    }
     // Shift the log-std head so that the upper clamp falls between samples: some clamped, some not.
     nn::MlpWorkspace<double> ws;
     ws.resize(learner->actor.sizes(), batch.size());
@@ -136,10 +145,14 @@ TEST_P(GradientCheck, MaskedSamplesGiveNoLogitGradient) {
 
 INSTANTIATE_TEST_SUITE_P(Variants, GradientCheck,
                          ::testing::Values(Case{Algorithm::kPasacPidLag, true}, Case{Algorithm::kPasacPidLag, false},
-                                           Case{Algorithm::kPasac, true}),
+                                           Case{Algorithm::kPasac, true},
+                                           Case{Algorithm::kPasacPidLag, true, PhaseInput::kCountdown}),
                          [](const ::testing::TestParamInfo<Case>& param_info) {
                            return algorithm_name(param_info.param.algorithm) +
-                                  (param_info.param.critic_action_scaled ? "_scaled_action" : "_raw_action");
+                                  (param_info.param.critic_action_scaled ? "_scaled_action" : "_raw_action") +
+                                  (param_info.param.phase_input == PhaseInput::kNone
+                                       ? std::string()
+                                       : "_phase_" + phase_input_name(param_info.param.phase_input));
                          });
 
 }  // namespace

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -11,7 +13,8 @@ namespace lc::app {
 namespace {
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / name;
+  // One file per process: ctest -j runs the tests of this binary side by side.
+  const auto path = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name);
   std::ofstream(path) << text;
   return path.string();
 }
@@ -103,6 +106,36 @@ TEST(TrainConfig, EgoLaneChangeModeIsReadWrittenAndChecked) {
     EXPECT_NE(std::string(e.what()).find("env.ego_lane_change_mode must be an integer in [0, 4095]"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(TrainConfig, PidSmoothingAndPhaseInputAreReadWrittenAndChecked) {
+  const TrainConfig d = default_config("pasac_pidlag");
+  EXPECT_EQ(d.agent.pid.delta_p_ema_alpha, 0.0);
+  EXPECT_EQ(d.agent.pid.delta_d_ema_alpha, 0.0);
+  EXPECT_EQ(d.agent.pid.d_delay_updates, 1);
+  EXPECT_EQ(d.agent.phase_input, agent::PhaseInput::kNone);
+  TrainConfig c = d;
+  apply_overrides(c, {"pid.delta_p_ema_alpha=0.95", "pid.delta_d_ema_alpha=0.9", "pid.d_delay_updates=10",
+                      "agent.phase_input=countdown"});
+  const std::string text = to_toml(c);
+  EXPECT_NE(text.find("\nphase_input = \"countdown\"\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nd_delay_updates = 10\n"), std::string::npos) << text;
+  const TrainConfig back = load_config(write_temp("lc_config_phase.toml", text), {});
+  EXPECT_EQ(to_toml(back), text);
+  EXPECT_EQ(back.agent.pid.delta_p_ema_alpha, 0.95);
+  EXPECT_EQ(back.agent.pid.delta_d_ema_alpha, 0.9);
+  EXPECT_EQ(back.agent.pid.d_delay_updates, 10);
+  EXPECT_EQ(back.agent.phase_input, agent::PhaseInput::kCountdown);
+  EXPECT_EQ(load_config(write_temp("lc_config_phase.toml", "[agent]\nphase_input = \"mask\"\n"), {}).agent.phase_input,
+            agent::PhaseInput::kMask);
+  expect_error("[agent]\nphase_input = \"blink\"\n", {}, "agent.phase_input: unknown phase_input 'blink'");
+  expect_error("[agent]\nphase_input = 1\n", {}, "agent.phase_input: expected a string");
+  expect_error("[pid]\nphase_input = \"mask\"\n", {}, "unknown key pid.phase_input");
+  expect_error("", {"pid.delta_p_ema_alpha=1.0"}, "pid.delta_p_ema_alpha must be in [0, 1)");
+  expect_error("", {"pid.delta_d_ema_alpha=-0.5"}, "pid.delta_d_ema_alpha must be in [0, 1)");
+  expect_error("", {"pid.d_delay_updates=0"}, "pid.d_delay_updates: expected an integer in [1, 100000], got 0");
+  expect_error("", {"pid.d_delay_updates=4294967297"}, "got 4294967297");  // not wrapped to 1
+  expect_error("", {"pid.d_delay_updates=2.5"}, "pid.d_delay_updates: expected an integer");
 }
 
 TEST(TrainConfig, ErrorsSayHowToFixThem) {

@@ -70,6 +70,28 @@ TEST(JerkReward, ProportionalToAccelChange) {
   EXPECT_EQ(jerk_reward(2.0, 2.0), 0.0);
 }
 
+TEST(JerkReward, ScalesWithTheJerkWeight) {
+  EXPECT_EQ(jerk_reward(5.0, -9.8, kJerkWeight), jerk_reward(5.0, -9.8)) << "the default weight is the paper's";
+  EXPECT_NEAR(jerk_reward(5.0, -9.8, 0.05), -0.05 * 14.8, 1e-12);
+  EXPECT_NEAR(jerk_reward(-1.0, 1.0, 0.05), 10.0 * jerk_reward(-1.0, 1.0), 1e-12);
+  EXPECT_EQ(jerk_reward(-1.0, 1.0, 0.0), 0.0);
+  EXPECT_EQ(ResetParams{}.jerk_weight, 0.005);
+
+  RewardInputs in;
+  in.d_front_m = 200.0;
+  in.d_rear_m = 200.0;
+  in.v_ego_mps = 15.0;
+  in.accel_mps2 = 2.0;
+  in.prev_accel_mps2 = -1.0;
+  const RewardTerms paper = reward_terms(in);
+  EXPECT_NEAR(paper.r_jerk, -0.015, 1e-12);
+  in.jerk_weight = 0.05;
+  const RewardTerms heavy = reward_terms(in);
+  EXPECT_NEAR(heavy.r_jerk, -0.15, 1e-12);
+  EXPECT_EQ(heavy.r_spd, paper.r_spd) << "only r_jerk depends on the weight";
+  EXPECT_NEAR(heavy.total() - paper.total(), -0.135, 1e-12);
+}
+
 TEST(RewardTerms, CombinesAllFiveAndTotalSumsThem) {
   RewardInputs in;
   in.lane_change_decided = true;

@@ -118,6 +118,47 @@ TEST(ResetValidation, EgoLaneChangeModeOutside0To4095IsRefused) {
   EXPECT_EQ(ResetParams{}.ego_lane_change_mode, 0);
 }
 
+TEST(ResetValidation, AccelLagAlphaOutside0To1AndNegativeOrNonFiniteJerkWeightAreRefused) {
+  const LayoutConfig config;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double alpha : {0.0, -0.1, 1.0 + 1e-12, 2.0, inf, std::nan("")}) {
+    ResetParams p;
+    p.accel_lag_alpha = alpha;
+    const std::string m = error_message([&] { validate_reset_params(p, config); });
+    EXPECT_NE(m.find("accel_lag_alpha "), std::string::npos) << m;
+    EXPECT_NE(m.find("a number in (0, 1]"), std::string::npos) << m;
+  }
+  EXPECT_NE(error_message([] {
+              ResetParams p;
+              p.accel_lag_alpha = 1.5;
+              validate_reset_params(p, LayoutConfig{});
+            }).find("accel_lag_alpha 1.5 is outside"),
+            std::string::npos);
+  for (double weight : {-1e-9, -0.005, -inf, inf, std::nan("")}) {
+    ResetParams p;
+    p.jerk_weight = weight;
+    const std::string m = error_message([&] { validate_reset_params(p, config); });
+    EXPECT_NE(m.find("jerk_weight "), std::string::npos) << m;
+    EXPECT_NE(m.find("a finite number >= 0"), std::string::npos) << m;
+  }
+  for (double alpha : {std::numeric_limits<double>::denorm_min(), 0.1, 0.5, 1.0})
+    for (double weight : {0.0, 0.005, 0.05, 1e6}) {
+      ResetParams p;
+      p.accel_lag_alpha = alpha;
+      p.jerk_weight = weight;
+      EXPECT_NO_THROW(validate_reset_params(p, config)) << alpha << " " << weight;
+      p.ego_driver = EgoDriver::kSumo;  // served with SUMO's driver too (it ignores the lag)
+      EXPECT_NO_THROW(validate_reset_params(p, config)) << alpha << " " << weight;
+    }
+  ResetParams sumo_driver;
+  sumo_driver.ego_driver = EgoDriver::kSumo;
+  sumo_driver.accel_lag_alpha = 0.0;  // refused whoever drives
+  EXPECT_NE(error_message([&] { validate_reset_params(sumo_driver, config); }).find("accel_lag_alpha 0 "),
+            std::string::npos);
+  EXPECT_EQ(ResetParams{}.accel_lag_alpha, 1.0);
+  EXPECT_EQ(ResetParams{}.jerk_weight, 0.005);
+}
+
 TEST(ResetValidation, AnInflowThatRoundsToZeroWritesNoFlowAndAnyOtherWritesOne) {
   const LayoutConfig config;
   for (double d : {1e-320, 1e-9, 2.9e-5}) {

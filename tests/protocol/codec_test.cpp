@@ -106,6 +106,57 @@ TEST(Codec, ResetParamsRoundTrip) {
   EXPECT_EQ(reset_request(ResetParams{}).at("ego_lane_change_mode"), 0);
 }
 
+TEST(Codec, AccelLagAndJerkWeightRoundTripAndDefault) {
+  ResetParams in;
+  in.accel_lag_alpha = 0.1;
+  in.jerk_weight = 0.05;
+  const ResetParams out = reset_params_from_request(json::parse(reset_request(in).dump()));
+  EXPECT_EQ(out.accel_lag_alpha, 0.1);
+  EXPECT_EQ(out.jerk_weight, 0.05);
+  EXPECT_EQ(reset_request(ResetParams{}).at("accel_lag_alpha"), 1.0);
+  EXPECT_EQ(reset_request(ResetParams{}).at("jerk_weight"), 0.005);
+  const ResetParams absent = reset_params_from_request(json{{"type", "reset"}});
+  EXPECT_EQ(absent.accel_lag_alpha, 1.0);
+  EXPECT_EQ(absent.jerk_weight, 0.005);
+  // Integers are numbers too; the edges of the ranges are accepted.
+  const ResetParams edges = reset_params_from_request(parse_payload(R"({"accel_lag_alpha": 1, "jerk_weight": 0})"));
+  EXPECT_EQ(edges.accel_lag_alpha, 1.0);
+  EXPECT_EQ(edges.jerk_weight, 0.0);
+  EXPECT_EQ(reset_params_from_request(parse_payload(R"({"accel_lag_alpha": 5e-324})")).accel_lag_alpha, 5e-324);
+}
+
+TEST(Codec, AccelLagAndJerkWeightOutOfRangeAreBadRequestsNamingFieldValueAndRange) {
+  struct Case {
+    const char* field;  // reset field
+    const char* value;  // JSON text of the value
+    const char* got;    // how the message quotes it
+    const char* range;  // the accepted range as the message states it
+  };
+  const Case cases[] = {
+      {"accel_lag_alpha", "0", "(got 0)", "(0, 1]"},         {"accel_lag_alpha", "-0.5", "(got -0.5)", "(0, 1]"},
+      {"accel_lag_alpha", "1.5", "(got 1.5)", "(0, 1]"},     {"accel_lag_alpha", "NaN", "(got \"NaN\")", "(0, 1]"},
+      {"accel_lag_alpha", "Infinity", "(got \"Infinity\")", "(0, 1]"},
+      {"accel_lag_alpha", "1e999", "(got", "(0, 1]"},        {"accel_lag_alpha", "\"0.5\"", "(got \"0.5\")", "(0, 1]"},
+      {"accel_lag_alpha", "true", "(got true)", "(0, 1]"},   {"accel_lag_alpha", "null", "(got null)", "(0, 1]"},
+      {"jerk_weight", "-0.005", "(got -0.005)", ">= 0"},     {"jerk_weight", "-Infinity", "(got \"-Infinity\")", ">= 0"},
+      {"jerk_weight", "NaN", "(got \"NaN\")", ">= 0"},     {"jerk_weight", "[0.005]", "(got [0.005])", ">= 0"},
+      {"jerk_weight", "false", "(got false)", ">= 0"},
+  };
+  for (const Case& c : cases) {
+    const std::string text = std::string(R"({")") + c.field + R"(": )" + c.value + "}";
+    try {
+      reset_params_from_request(parse_payload(text));
+      ADD_FAILURE() << text << " accepted";
+    } catch (const EnvError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(e.code, "bad_request") << text;
+      EXPECT_NE(m.find(std::string("'") + c.field + "'"), std::string::npos) << m;
+      EXPECT_NE(m.find(c.range), std::string::npos) << m;
+      EXPECT_NE(m.find(c.got), std::string::npos) << m;
+    }
+  }
+}
+
 TEST(Codec, ResetParamsDefaultsWhenAbsent) {
   const ResetParams out = reset_params_from_request(json{{"type", "reset"}});
   EXPECT_EQ(out.seed, 0u);

@@ -243,7 +243,8 @@ class LaneChangeEnvTest(unittest.TestCase):
         self.assertEqual(info["episode_step"], 1, "refused actions are not applied; the episode goes on")
         for options in ({"density_veh_per_km": 500}, {"time_limit_s": -1}, {"ego_driver": "nobody"},
                         {"density_per_lane": "yes"}, {"ego_lane_change_mode": 4096},
-                        {"ego_lane_change_mode": 1.5}):
+                        {"ego_lane_change_mode": 1.5}, {"accel_lag_alpha": 0}, {"accel_lag_alpha": 1.5},
+                        {"jerk_weight": -0.005}, {"jerk_weight": "0.05"}):
             with self.assertRaises(BridgeError) as ctx:
                 self.env.reset(seed=1, options=options)
             self.assertEqual(ctx.exception.code, "bad_request", options)
@@ -255,6 +256,18 @@ class LaneChangeEnvTest(unittest.TestCase):
         self.assertEqual(info["episode_step"], 0)
         obs, info = self.env.reset(seed=1, options={"ego_lane_change_mode": np.int64(512), "time_limit_s": 1.0})
         self.assertEqual(info["episode_step"], 0)
+
+    def test_accel_lag_and_jerk_weight_options(self):
+        self.env.reset(seed=3, options={"density_veh_per_km": 0, "accel_lag_alpha": np.float64(0.1),
+                                        "jerk_weight": 0.05, "time_limit_s": 5.0})
+        executed = []
+        for _ in range(3):
+            _, _, _, _, info = self.env.step({"lane_change": 0, "accel": 3.0})
+            executed.append(info["accel_executed_mps2"])
+            self.assertAlmostEqual(info["r_jerk"], -0.05 * abs(executed[-1] - (executed[-2] if len(executed) > 1
+                                                                               else 0.0)), places=9)
+        for got, want in zip(executed, (0.3, 0.57, 0.813)):
+            self.assertAlmostEqual(got, want, places=6)
 
     def test_second_client_is_busy(self):
         with self.assertRaises(BridgeError) as ctx:

@@ -5,6 +5,7 @@ add_library(bridge_env_logic STATIC
   observation.cpp
   episode_layout.cpp
   episode_rules.cpp
+  actuator.cpp
   reset_validation.cpp)
 target_include_directories(bridge_env_logic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bridge_env_logic PUBLIC bridge_interface PRIVATE project_warnings)

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "actuator.hpp"
+
 namespace lc {
 namespace {
 
@@ -56,6 +58,12 @@ void validate_reset_params(const ResetParams& params, const LayoutConfig& config
     throw EnvError("bad_request", "reset: ego_lane_change_mode " + std::to_string(params.ego_lane_change_mode) +
                                       " is outside the accepted range: an integer in [0, " +
                                       std::to_string(kMaxLaneChangeMode) + "] (a SUMO lane-change mode)");
+  if (!valid_lag_alpha(params.accel_lag_alpha))
+    throw EnvError("bad_request", "reset: accel_lag_alpha " + number_text(params.accel_lag_alpha) +
+                                      " is outside the accepted range: a number in (0, 1] (1: no lag)");
+  if (!std::isfinite(params.jerk_weight) || params.jerk_weight < 0.0)
+    throw EnvError("bad_request", "reset: jerk_weight " + number_text(params.jerk_weight) +
+                                      " is outside the accepted range: a finite number >= 0 (per m/s^2)");
 }
 
 }  // namespace lc

@@ -26,8 +26,8 @@ DensityRange density_range(bool density_per_lane, const LayoutConfig& config);
 
 // Throws EnvError("bad_request") naming the field, its value and the accepted range when a parameter
 // cannot be served: density non-finite, outside [0, 200] or too dense for the layout; time_limit_s not
-// a finite number > 0; ego_lane_change_mode outside [0, 4095]. Seeds (any uint64) and both ego drivers are
-// always served.
+// a finite number > 0; ego_lane_change_mode outside [0, 4095]; accel_lag_alpha not in (0, 1]; jerk_weight not
+// a finite number >= 0. Seeds (any uint64) and both ego drivers are always served.
 void validate_reset_params(const ResetParams& params, const LayoutConfig& config);
 
 }  // namespace lc

@@ -24,8 +24,10 @@ double distance_reward(double d_front_m, double d_rear_m) {
 
 double collision_reward(bool collided) { return collided ? kCollisionReward : 0.0; }
 
-double jerk_reward(double accel_mps2, double prev_accel_mps2) {
-  return -kJerkWeight * std::abs(accel_mps2 - prev_accel_mps2);
+static_assert(ResetParams{}.jerk_weight == kJerkWeight, "a reset's default jerk weight is the paper's");
+
+double jerk_reward(double accel_mps2, double prev_accel_mps2, double jerk_weight) {
+  return -jerk_weight * std::abs(accel_mps2 - prev_accel_mps2);
 }
 
 RewardTerms reward_terms(const RewardInputs& in) {
@@ -34,7 +36,7 @@ RewardTerms reward_terms(const RewardInputs& in) {
   terms.r_spd = speed_reward(in.v_ego_mps, in.d_front_m);
   terms.r_dis = distance_reward(in.d_front_m, in.d_rear_m);
   terms.r_collision = collision_reward(in.collided);
-  terms.r_jerk = jerk_reward(in.accel_mps2, in.prev_accel_mps2);
+  terms.r_jerk = jerk_reward(in.accel_mps2, in.prev_accel_mps2, in.jerk_weight);
   return terms;
 }
 

@@ -13,7 +13,7 @@ inline constexpr double kSpeedWeight = 0.1;            // r_spd per m/s of |v - 
 inline constexpr double kLaneChangeCloseReward = -4.0; // r_lc when the front gap is under d_safe
 inline constexpr double kLaneChangeFarReward = -20.0;  // r_lc when the front gap is at least d_safe
 inline constexpr double kCollisionReward = -200.0;     // r_collision on the collision step
-inline constexpr double kJerkWeight = 0.005;           // r_jerk per m/s^2 of |a_t - a_{t-1}|
+inline constexpr double kJerkWeight = 0.005;           // default r_jerk per m/s^2 of |a_t - a_{t-1}| (the paper)
 
 // What the reward of one step depends on.
 struct RewardInputs {
@@ -25,6 +25,7 @@ struct RewardInputs {
   double accel_mps2 = 0.0;           // a_t: ego acceleration on this step, m/s^2
   double prev_accel_mps2 = 0.0;      // a_{t-1}: ego acceleration on the previous step (0 after reset), m/s^2
   bool collided = false;             // the ego collided on this step
+  double jerk_weight = kJerkWeight;  // r_jerk per m/s^2 of |a_t - a_{t-1}| (ResetParams::jerk_weight), finite >= 0
 };
 
 // r_lc: 0 without a lane change; -4 if d_front < 25 m, else -20.
@@ -35,8 +36,8 @@ double speed_reward(double v_ego_mps, double d_front_m);
 double distance_reward(double d_front_m, double d_rear_m);
 // r_collision: -200 on the collision step, else 0.
 double collision_reward(bool collided);
-// r_jerk: -0.005 |a_t - a_{t-1}|.
-double jerk_reward(double accel_mps2, double prev_accel_mps2);
+// r_jerk: -jerk_weight |a_t - a_{t-1}| (jerk_weight 0.005 by default, the paper).
+double jerk_reward(double accel_mps2, double prev_accel_mps2, double jerk_weight = kJerkWeight);
 // All five terms of one step.
 RewardTerms reward_terms(const RewardInputs& in);
 

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <unistd.h>
 
+#include "actuator.hpp"
 #include "episode_rules.hpp"
 #include "observation.hpp"
 #include "reset_validation.hpp"
@@ -218,7 +219,9 @@ StepResult SumoEnvironment::step(const Action& action) {
 
   m.active = false;  // stays false if SUMO fails below
   if (agent) {
-    const double accel = clip_accel(action.accel_mps2);
+    // The clipped command through the actuator's lag (ResetParams::accel_lag_alpha; 1: none) from a_{t-1},
+    // the acceleration SUMO executed on the previous step (0 after a reset).
+    const double accel = lagged_accel(m.prev_accel_mps2, clip_accel(action.accel_mps2), m.params.accel_lag_alpha);
     traci_call(*m.conn, "step: commanding the ego's speed", [&] {
       libtraci::Vehicle::setSpeed(kEgoId, commanded_speed(m.last.ego.speed_mps, accel));
       if (lane_change == kChangeLane) {
@@ -247,6 +250,7 @@ StepResult SumoEnvironment::step(const Action& action) {
   in.accel_mps2 = r.accel_executed_mps2;
   in.prev_accel_mps2 = m.prev_accel_mps2;
   in.collided = r.collided;
+  in.jerk_weight = m.params.jerk_weight;
   r.terms = reward_terms(in);
   r.reward = r.terms.total();
 
