@@ -137,13 +137,18 @@ def submit(sweep, options, dry_run=False):
         print(script, end="")
         print(f"# dry run: not submitted ({len(todo)} tasks; script kept in {script_path})")
         return 0
+    submitted_unix = time.time()
     out = subprocess.run(["sbatch", "--parsable", script_path], capture_output=True, text=True, cwd=REPO_ROOT)
     if out.returncode != 0:
         print(f"sweep: sbatch refused the job array: {out.stderr.strip() or out.stdout.strip()}")
         return 1
     job = out.stdout.strip().split(";")[0]
     for i, r in enumerate(todo):
-        run_state.write_state(sweep, r, "queued", slurm_task=f"{job}_{i}")
+        st = run_state.read_state(sweep, r)
+        if float(st.get("updated_unix", 0)) >= submitted_unix:  # its task started already: keep what it wrote
+            run_state.write_state(sweep, r, st["state"], slurm_task=f"{job}_{i}")
+        else:
+            run_state.write_state(sweep, r, "queued", slurm_task=f"{job}_{i}")
     with open(os.path.join(slurm_dir, "submissions.log"), "a") as f:
         f.write(f"{stamp} job {job}: {len(todo)} tasks, {script_path}\n")
     print(f"sweep: submitted job array {job} ({len(todo)} tasks: {', '.join(r.id for r in todo)}); "
