@@ -1,24 +1,16 @@
 // env.accel_lag_alpha and env.jerk_weight: defaults (today's environment), reading, writing and range checks.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 #include <limits>
 
 #include "env_types.hpp"
+#include "temp_config_file.hpp"
 #include "train_config.hpp"
 
 namespace lc::app {
 namespace {
-
-std::string write_temp(const std::string& name, const std::string& text) {
-  // One file per process: ctest -j runs the tests of this binary side by side.
-  const auto path = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name);
-  std::ofstream(path) << text;
-  return path.string();
-}
 
 // The message of load_config's error on this file text and these overrides ("" if it was accepted).
 std::string load_error(const std::string& text, const std::vector<std::string>& overrides) {

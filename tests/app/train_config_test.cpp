@@ -2,22 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 
+#include "temp_config_file.hpp"
 #include "train_config.hpp"
 
 namespace lc::app {
 namespace {
-
-std::string write_temp(const std::string& name, const std::string& text) {
-  // One file per process: ctest -j runs the tests of this binary side by side.
-  const auto path = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name);
-  std::ofstream(path) << text;
-  return path.string();
-}
 
 TEST(TrainConfig, DefaultsAreThePapers) {
   const TrainConfig c = default_config("pasac_pidlag");

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "json_codec.hpp"
 
@@ -125,14 +126,14 @@ TEST(Codec, AccelLagAndJerkWeightRoundTripAndDefault) {
   EXPECT_EQ(reset_params_from_request(parse_payload(R"({"accel_lag_alpha": 5e-324})")).accel_lag_alpha, 5e-324);
 }
 
-TEST(Codec, AccelLagAndJerkWeightOutOfRangeAreBadRequestsNamingFieldValueAndRange) {
+TEST(Codec, ResetOptionsOutOfRangeAreBadRequestsNamingFieldValueAndRange) {
   struct Case {
     const char* field;  // reset field
     const char* value;  // JSON text of the value
     const char* got;    // how the message quotes it
     const char* range;  // the accepted range as the message states it
   };
-  const Case cases[] = {
+  std::vector<Case> cases = {
       {"accel_lag_alpha", "0", "(got 0)", "(0, 1]"},         {"accel_lag_alpha", "-0.5", "(got -0.5)", "(0, 1]"},
       {"accel_lag_alpha", "1.5", "(got 1.5)", "(0, 1]"},     {"accel_lag_alpha", "NaN", "(got \"NaN\")", "(0, 1]"},
       {"accel_lag_alpha", "Infinity", "(got \"Infinity\")", "(0, 1]"},
@@ -142,6 +143,9 @@ TEST(Codec, AccelLagAndJerkWeightOutOfRangeAreBadRequestsNamingFieldValueAndRang
       {"jerk_weight", "NaN", "(got \"NaN\")", ">= 0"},     {"jerk_weight", "[0.005]", "(got [0.005])", ">= 0"},
       {"jerk_weight", "false", "(got false)", ">= 0"},
   };
+  for (const char* value : {"-1", "4096", "18446744073709551615", "512.0", "1.5", "NaN", "Infinity", "1e999",
+                            "\"512\"", "true", "null", "[512]"})
+    cases.push_back({"ego_lane_change_mode", value, "(got ", "[0, 4095]"});
   for (const Case& c : cases) {
     const std::string text = std::string(R"({")") + c.field + R"(": )" + c.value + "}";
     try {
@@ -184,29 +188,7 @@ TEST(Codec, EgoLaneChangeModeIsAnIntegerIn0To4095) {
                            R"({"ego_lane_change_mode": 4095})"})
     EXPECT_EQ(reset_params_from_request(parse_payload(text)).ego_lane_change_mode,
               parse_payload(text).at("ego_lane_change_mode").get<int>());
-  for (const char* value : {"-1", "4096", "18446744073709551615", "512.0", "1.5", "NaN", "Infinity", "1e999",
-                            "\"512\"", "true", "null", "[512]"}) {
-    const std::string text = std::string(R"({"ego_lane_change_mode": )") + value + "}";
-    try {
-      reset_params_from_request(parse_payload(text));
-      ADD_FAILURE() << text << " accepted";
-    } catch (const EnvError& e) {
-      const std::string m = e.what();
-      EXPECT_EQ(e.code, "bad_request") << text;
-      EXPECT_NE(m.find("ego_lane_change_mode"), std::string::npos) << m;
-      EXPECT_NE(m.find("[0, 4095]"), std::string::npos) << m;
-      EXPECT_NE(m.find("(got "), std::string::npos) << m;
-    }
-  }
-  const std::string m = [] {
-    try {
-      reset_params_from_request(parse_payload(R"({"ego_lane_change_mode": 4096})"));
-    } catch (const EnvError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  }();
-  EXPECT_NE(m.find("(got 4096)"), std::string::npos) << m;
+  // Bad values: Codec.ResetOptionsOutOfRangeAreBadRequestsNamingFieldValueAndRange above.
 }
 
 TEST(Codec, StepRequestTextRoundTrips) {
