@@ -21,6 +21,7 @@
 #include "eval_metrics.hpp"
 #include "decision_phase.hpp"
 #include "lane_change_shield.hpp"
+#include "longitudinal_shield.hpp"
 #include "policy.hpp"
 #include "step_csv.hpp"
 #include "stop_signal.hpp"
@@ -98,6 +99,23 @@ class Evaluator {
 
  private:
   // The shield a policy acts with: its training shield; eval.lane_change_shield adds the default one to any policy.
+  // The shields one policy acts with.
+  struct Shields {
+    agent::ShieldSettings lane_change;                // applied to lane_change_allowed
+    agent::LongitudinalShieldSettings longitudinal;   // applied to the commanded acceleration
+  };
+
+  // The longitudinal shield a policy acts with: its training one; eval.longitudinal_shield gives one without it
+  // the config's (agent.longitudinal_shield_gap_m and _brake_mps2).
+  agent::LongitudinalShieldSettings longitudinal_shield_of(const agent::Policy& policy) const {
+    agent::LongitudinalShieldSettings shield = policy.driving().longitudinal_shield;
+    if (config_.eval.longitudinal_shield && !shield.enabled) {
+      shield = config_.agent.longitudinal_shield;
+      shield.enabled = true;
+    }
+    return shield;
+  }
+
   agent::ShieldSettings shield_of(const agent::Policy& policy) const {
     agent::ShieldSettings shield = policy.shield();
     if (config_.eval.lane_change_shield && !shield.enabled) {
@@ -128,7 +146,12 @@ class Evaluator {
                      s.min_ttc_s);
       else
         spdlog::info("{}: lane-change shield off", c.label);
-      spdlog::info("{}: ego lane-change mode {} (the policy's, from training)", c.label, policy.ego_lane_change_mode());
+      const agent::LongitudinalShieldSettings ls = longitudinal_shield_of(policy);
+      if (ls.enabled)
+        spdlog::info("{}: longitudinal shield on (speed bound: braking at {} m/s^2 matches the leader {} m behind it)",
+                     c.label, ls.brake_mps2, ls.min_gap_m);
+      spdlog::info("{}: ego lane-change mode {}, actuator lag {} (the policy's, from training)", c.label,
+                   policy.ego_lane_change_mode(), policy.driving().accel_lag_alpha);
       spdlog::info("{}: phase input {} (the policy's, from training)", c.label,
                    agent::phase_input_name(policy.heads().phase_input));
       if (config_.agent.ego_lane_change_mode != 0 && config_.agent.ego_lane_change_mode != policy.ego_lane_change_mode())
@@ -200,6 +223,8 @@ class Evaluator {
     std::optional<agent::Policy> policy;
     if (!controller.policy_path.empty()) policy = agent::Policy::load(controller.policy_path);
     const agent::ShieldSettings shield = policy ? shield_of(*policy) : agent::ShieldSettings{};
+    const agent::LongitudinalShieldSettings longitudinal = policy ? longitudinal_shield_of(*policy)
+                                                                  : agent::LongitudinalShieldSettings{};
     for (auto j = static_cast<std::int64_t>(first); j < config_.eval.episodes && !stop_requested();
          j += static_cast<std::int64_t>(stride)) {
       ResetParams params;
@@ -208,14 +233,15 @@ class Evaluator {
       params.density_per_lane = config_.env.density_per_lane;
       params.time_limit_s = config_.env.time_limit_s;
       params.ego_driver = policy ? EgoDriver::kAgent : EgoDriver::kSumo;
+      // A policy drives with its training's lane-change mode and actuator lag; SUMO's driver with the defaults.
+      // Every controller's reward uses the same jerk weight, eval.jerk_weight.
       params.ego_lane_change_mode = policy ? policy->ego_lane_change_mode() : 0;
-      // A policy drives with the config's actuator lag and jerk weight; SUMO's driver with the defaults.
-      params.accel_lag_alpha = policy ? config_.env.accel_lag_alpha : ResetParams{}.accel_lag_alpha;
-      params.jerk_weight = policy ? config_.env.jerk_weight : ResetParams{}.jerk_weight;
+      params.accel_lag_alpha = policy ? policy->driving().accel_lag_alpha : ResetParams{}.accel_lag_alpha;
+      params.jerk_weight = config_.eval.jerk_weight;
       // An episode a bridge failure cuts short is run again from the start, with the same seed.
       while (!stop_requested()) {
         try {
-          if (run_episode(link, params, j, policy, shield, density, controller, out)) break;
+          if (run_episode(link, params, j, policy, {shield, longitudinal}, density, controller, out)) break;
         } catch (const EnvError& e) {
           if (!is_bridge_failure(e)) throw;
           spdlog::warn("bridge {} failed during episode {} (seed {}): {}; re-running the episode", link.address(), j,
@@ -229,8 +255,7 @@ class Evaluator {
 
   // Runs episode j to its end and records it; false when a stop was requested before it began.
   bool run_episode(BridgeLink& link, const ResetParams& params, std::int64_t j, std::optional<agent::Policy>& policy,
-                   const agent::ShieldSettings& shield, double density, const EvalController& controller,
-                   ThreadResult& out) {
+                   const Shields& shields, double density, const EvalController& controller, ThreadResult& out) {
     agent::Rng unused_rng(0);  // deterministic acting draws nothing
     out.traces.erase(j);
     const auto first = start_episode(link, params);
@@ -244,9 +269,10 @@ class Evaluator {
     while (true) {
       Action action;
       if (policy) {
-        const bool allowed = shielded_lane_change_allowed(obs, shield);
+        const bool allowed = shielded_lane_change_allowed(obs, shields.lane_change);
         const agent::HybridAction a = policy->act(obs.state, allowed, true, unused_rng, steps_to_decision(obs));
-        action = {a.accel_mps2, a.lane_change};
+        action = {shielded_accel_mps2(obs.state, a.accel_mps2, shields.longitudinal, params.accel_lag_alpha),
+                  a.lane_change};
       }
       const StepResult r = link.client().step(action);
       episode.add_step(r);

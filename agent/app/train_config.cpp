@@ -142,6 +142,9 @@ const std::vector<Field>& fields() {
     f.push_back(boolean("agent", "lane_change_shield", "mask lane changes into unsafe gaps when acting and in every target, and keep the mask with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.agent.lane_change_shield.enabled; }));
     f.push_back(number("agent", "shield_min_gap_m", "shield: least front and rear bumper gap on the target lane, m (10)", [](TrainConfig& c) -> double& { return c.agent.lane_change_shield.min_gap_m; }));
     f.push_back(number("agent", "shield_min_ttc_s", "shield: least TTC to the target lane's front and rear vehicles, s (2.7)", [](TrainConfig& c) -> double& { return c.agent.lane_change_shield.min_ttc_s; }));
+    f.push_back(boolean("agent", "longitudinal_shield", "cap the acceleration so that the ego's speed stays under v_F0 + sqrt(2 brake (d_F0 - gap)), the speed from which braking at longitudinal_shield_brake_mps2 matches the leader's speed longitudinal_shield_gap_m behind it (after env.accel_lag_alpha's lag); in training and evaluation, kept with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.agent.longitudinal_shield.enabled; }));
+    f.push_back(number("agent", "longitudinal_shield_gap_m", "longitudinal shield: bumper gap to the leader once its speed is matched, m >= 0 (2)", [](TrainConfig& c) -> double& { return c.agent.longitudinal_shield.min_gap_m; }));
+    f.push_back(number("agent", "longitudinal_shield_brake_mps2", "longitudinal shield: the constant braking its speed bound plans with, m/s^2 > 0 (0.5)", [](TrainConfig& c) -> double& { return c.agent.longitudinal_shield.brake_mps2; }));
     f.push_back(integer("agent", "jc_window_episodes", "Jc = mean cost of this many last finished episodes (10)", [](TrainConfig& c) -> int& { return c.agent.jc_window_episodes; }));
     f.push_back(number("pid", "kp", "proportional gain (2e-6)", [](TrainConfig& c) -> double& { return c.agent.pid.kp; }));
     f.push_back(number("pid", "ki", "integral gain (2e-7)", [](TrainConfig& c) -> double& { return c.agent.pid.ki; }));
@@ -172,8 +175,9 @@ const std::vector<Field>& fields() {
                    c.agent.ego_lane_change_mode = static_cast<int>(x);
                  },
                  [](const TrainConfig& c) { return std::to_string(c.agent.ego_lane_change_mode); }});
-    f.push_back(number("env", "accel_lag_alpha", "actuator lag of the agent's ego, a number in (0, 1], sent with every training reset and every evaluation or watch reset of a policy: the executed acceleration is a_{t-1} + alpha (a_cmd - a_{t-1}), a_{t-1} the previous step's executed one (0 after a reset); 1 executes the command itself, the paper (1)", [](TrainConfig& c) -> double& { return c.env.accel_lag_alpha; }));
-    f.push_back(number("env", "jerk_weight", "r_jerk = -jerk_weight |a_t - a_{t-1}|, per m/s^2, a finite number >= 0, sent with every training reset and every evaluation or watch reset of a policy (SUMO's driver is evaluated with 0.005, the paper's weight) (0.005)", [](TrainConfig& c) -> double& { return c.env.jerk_weight; }));
+    f.push_back(number("env", "accel_lag_alpha", "actuator lag of the agent's ego, a number in (0, 1], sent with every reset and kept with the exported policy, which is evaluated with it: the executed acceleration is a_{t-1} + alpha (a_cmd - a_{t-1}), a_{t-1} the previous step's executed one (0 after a reset); 1 executes the command itself, the paper (1)", [](TrainConfig& c) -> double& { return c.agent.accel_lag_alpha; }));
+    f.push_back(number("env", "jerk_weight", "r_jerk = -jerk_weight |a_t - a_{t-1}|, per m/s^2, a finite number >= 0, of the training reward (evaluation reports eval.jerk_weight's) (0.005)", [](TrainConfig& c) -> double& { return c.env.jerk_weight; }));
+    f.push_back(number("env", "collision_cost", "cost added on the step the ego collides, in the training transitions and in the episode cost the PID Lagrangian sees, a finite number >= 0; 0 leaves the TTC cost alone, the paper, where a contact step costs 0 (0)", [](TrainConfig& c) -> double& { return c.env.collision_cost; }));
     f.push_back({"env", "reward_collision", "r_collision in the training reward: \"auto\" (PASAC yes, PASAC-PIDLag no), \"include\", \"exclude\"",
                  [](TrainConfig& c, const toml::value& v) {
                    const std::string s = as_string(v);
@@ -205,7 +209,9 @@ const std::vector<Field>& fields() {
                    return s + "]";
                  }});
     f.push_back(integer("eval", "seed_base", "evaluation episode j uses env seed seed_base + j (1000000000000)", [](TrainConfig& c) -> std::uint64_t& { return c.eval.seed_base; }));
+    f.push_back(number("eval", "jerk_weight", "r_jerk weight of the reported reward, the same for every controller, per m/s^2, a finite number >= 0 (0.005, the paper's reward, whatever env.jerk_weight trained with)", [](TrainConfig& c) -> double& { return c.eval.jerk_weight; }));
     f.push_back(boolean("eval", "lane_change_shield", "also shield policies trained without it: lane changes only when the target lane's gaps are >= 10 m and its TTCs >= 2.7 s; a study, not the paper (false)", [](TrainConfig& c) -> bool& { return c.eval.lane_change_shield; }));
+    f.push_back(boolean("eval", "longitudinal_shield", "also give policies trained without it a longitudinal shield, with agent.longitudinal_shield_gap_m and agent.longitudinal_shield_brake_mps2: a study, not the paper (false)", [](TrainConfig& c) -> bool& { return c.eval.longitudinal_shield; }));
     f.push_back(integer("eval", "trace_episodes", "per-step traces written for the first this many episodes (20)", [](TrainConfig& c) -> std::int64_t& { return c.eval.trace_episodes; }));
     f.push_back(number("connection", "reply_timeout_s", "a bridge that does not answer a request within this long is taken as failed, s (120)", [](TrainConfig& c) -> double& { return c.connection.reply_timeout_s; }));
     f.push_back(number("connection", "unreachable_limit_s", "a bridge that cannot serve for this long ends the run, with a checkpoint, s (300)", [](TrainConfig& c) -> double& { return c.connection.unreachable_limit_s; }));
@@ -306,12 +312,16 @@ void validate(const TrainConfig& c) {
   require(c.agent.ego_lane_change_mode >= 0 && c.agent.ego_lane_change_mode <= agent::kMaxEgoLaneChangeMode,
           "env.ego_lane_change_mode must be an integer in [0, 4095] (a SUMO lane-change mode), got " +
               std::to_string(c.agent.ego_lane_change_mode));
+  require(std::isfinite(c.agent.accel_lag_alpha) && c.agent.accel_lag_alpha > 0 && c.agent.accel_lag_alpha <= 1,
+          "env.accel_lag_alpha must be a number in (0, 1] (1: no lag), got " + fmt_double(c.agent.accel_lag_alpha));
   c.agent.validate();
   require(std::isfinite(c.env.density_veh_per_km) && c.env.density_veh_per_km > 0 && c.env.density_veh_per_km <= 150,
           "env.density_veh_per_km must be in (0, 150]");
   require(std::isfinite(c.env.time_limit_s) && c.env.time_limit_s > 0, "env.time_limit_s must be > 0");
-  require(std::isfinite(c.env.accel_lag_alpha) && c.env.accel_lag_alpha > 0 && c.env.accel_lag_alpha <= 1,
-          "env.accel_lag_alpha must be a number in (0, 1] (1: no lag), got " + fmt_double(c.env.accel_lag_alpha));
+  require(std::isfinite(c.env.collision_cost) && c.env.collision_cost >= 0,
+          "env.collision_cost must be a finite number >= 0, got " + fmt_double(c.env.collision_cost));
+  require(std::isfinite(c.eval.jerk_weight) && c.eval.jerk_weight >= 0,
+          "eval.jerk_weight must be a finite number >= 0, got " + fmt_double(c.eval.jerk_weight));
   require(std::isfinite(c.env.jerk_weight) && c.env.jerk_weight >= 0,
           "env.jerk_weight must be a finite number >= 0, got " + fmt_double(c.env.jerk_weight));
   require(c.train.total_steps > 0, "train.total_steps must be > 0");

@@ -16,12 +16,12 @@ struct EnvSettings {
   double density_veh_per_km = 15.0;    // training density, veh/km (per lane if density_per_lane)
   bool density_per_lane = true;        // density counts vehicles per lane (false: both lanes together)
   double time_limit_s = 200.0;         // episode truncated after this much sim time, s
-  double accel_lag_alpha = 1.0;        // actuator lag of the agent's ego, in (0, 1]: executed a_t = a_{t-1} +
-                                       // alpha (a_cmd - a_{t-1}); 1: the command itself (the paper)
   double jerk_weight = 0.005;          // r_jerk = -jerk_weight |a_t - a_{t-1}|, per m/s^2, >= 0 (0.005: the paper)
   std::string reward_collision = "auto";  // r_collision in the training reward: "auto" (PASAC yes,
                                           // PASAC-PIDLag no, as the paper), "include", "exclude"
-  // env.ego_lane_change_mode lives in PasacConfig::ego_lane_change_mode: checkpoints and policies keep it.
+  double collision_cost = 0.0;         // added to the cost of the step the ego collides on, in the transitions
+                                       // and in the episode cost the PID sees, cost units >= 0 (0: the paper)
+  // env.ego_lane_change_mode and env.accel_lag_alpha live in PasacConfig: checkpoints and policies keep them.
 };
 
 // Trainer settings.
@@ -51,13 +51,18 @@ struct EvalSettings {
   std::vector<double> densities{10.0, 15.0, 18.0};  // densities to evaluate, veh/km
   std::uint64_t seed_base = 1000000000000ULL;     // evaluation episode j uses seed seed_base + j
   std::int64_t trace_episodes = 20;               // per-step traces kept for the first this many episodes
+  double jerk_weight = 0.005;                     // r_jerk weight of the reported reward, for every controller,
+                                                  // per m/s^2 (0.005: the paper's reward, whatever training used)
   bool lane_change_shield = false;                // also shield policies trained without the shield (a study,
                                                   // not the paper: lane_change_shield.hpp)
+  bool longitudinal_shield = false;               // also cap the acceleration of policies trained without the
+                                                  // longitudinal shield, with agent.longitudinal_shield_gap_m and
+                                                  // _brake_mps2 (a study: longitudinal_shield.hpp)
 };
 
 // Everything `agent train` and `agent eval` read.
 struct TrainConfig {
-  agent::PasacConfig agent;  // learner ([agent] and [pid] sections, and env.ego_lane_change_mode)
+  agent::PasacConfig agent;  // learner ([agent] and [pid] sections, env.ego_lane_change_mode and env.accel_lag_alpha)
   EnvSettings env;           // [env]
   TrainSettings train;       // [train]
   EvalSettings eval;         // [eval]

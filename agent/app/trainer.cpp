@@ -32,6 +32,7 @@
 #include "json_codec.hpp"
 #include "decision_phase.hpp"
 #include "lane_change_shield.hpp"
+#include "longitudinal_shield.hpp"
 #include "pasac_agent.hpp"
 #include "stop_signal.hpp"
 
@@ -48,7 +49,7 @@ struct EpisodeStats {
   std::int64_t length = 0;     // steps so far
   double ret = 0.0;            // return with all five reward terms
   double train_ret = 0.0;      // return of the training reward
-  double cost = 0.0;           // undiscounted cost
+  double cost = 0.0;           // undiscounted training cost: the TTC cost, plus env.collision_cost on a collision
   std::int64_t lane_changes = 0;  // lane changes executed
   double speed_sum_mps = 0.0;  // sum of ego speeds, m/s
   bool collided = false;       // ego collided
@@ -102,7 +103,7 @@ ResetParams episode_params(const TrainConfig& config, std::uint64_t seed) {
   p.time_limit_s = config.env.time_limit_s;
   p.ego_driver = EgoDriver::kAgent;
   p.ego_lane_change_mode = config.agent.ego_lane_change_mode;
-  p.accel_lag_alpha = config.env.accel_lag_alpha;
+  p.accel_lag_alpha = config.agent.accel_lag_alpha;
   p.jerk_weight = config.env.jerk_weight;
   return p;
 }
@@ -331,7 +332,16 @@ class Trainer {
   // lane_change_allowed with the lane-change shield applied (when configured): the mask of acting and targets.
   bool allowed_at(const StepResult& obs) const { return shielded_lane_change_allowed(obs, config_.agent.lane_change_shield); }
 
+  // The action taken from obs: the policy's (or a random one before learning starts), its acceleration through
+  // the longitudinal shield when configured. The replay stores it as taken.
   agent::HybridAction choose_action(const StepResult& obs) {
+    agent::HybridAction a = unshielded_action(obs);
+    a.accel_mps2 = shielded_accel_mps2(obs.state, a.accel_mps2, config_.agent.longitudinal_shield,
+                                       config_.agent.accel_lag_alpha);
+    return a;
+  }
+
+  agent::HybridAction unshielded_action(const StepResult& obs) {
     const bool allowed = allowed_at(obs);
     if (!learning()) {
       if (!config_.train.overlap) return agent_->random_action(allowed);
@@ -353,7 +363,7 @@ class Trainer {
     const bool allowed = allowed_at(w.obs);
     t.lane_change = allowed ? action.lane_change : 0;
     t.reward = training_reward_includes_collision(config_) ? next.reward : next.reward - next.terms.r_collision;
-    t.cost = next.cost;
+    t.cost = next.cost + (next.collided ? config_.env.collision_cost : 0.0);
     t.terminated = next.terminated;
     t.allowed = allowed;
     t.next_allowed = allowed_at(next);
@@ -364,7 +374,7 @@ class Trainer {
     ++e.length;
     e.ret += next.reward;
     e.train_ret += t.reward;
-    e.cost += next.cost;
+    e.cost += t.cost;
     e.speed_sum_mps += next.ego_speed_mps;
     if (next.lane_change_executed) ++e.lane_changes;
     if (next.collided) e.collided = true;

@@ -8,6 +8,7 @@
 #include "bridge_link.hpp"
 #include "decision_phase.hpp"
 #include "lane_change_shield.hpp"
+#include "longitudinal_shield.hpp"
 #include "pasac_agent.hpp"
 #include "stop_signal.hpp"
 #include "train_config.hpp"
@@ -114,8 +115,8 @@ class Watcher {
     params.time_limit_s = config_.env.time_limit_s;
     params.ego_driver = EgoDriver::kAgent;
     params.ego_lane_change_mode = policy_->ego_lane_change_mode();
-    params.accel_lag_alpha = config_.env.accel_lag_alpha;
-    params.jerk_weight = config_.env.jerk_weight;
+    params.accel_lag_alpha = policy_->driving().accel_lag_alpha;
+    params.jerk_weight = config_.eval.jerk_weight;
     agent::Rng unused_rng(0);  // deterministic acting draws nothing
     try {
       std::optional<StepResult> first;
@@ -132,7 +133,9 @@ class Watcher {
       while (!stop_requested()) {
         const bool allowed = shielded_lane_change_allowed(obs, policy_->shield());
         const agent::HybridAction a = policy_->act(obs.state, allowed, true, unused_rng, steps_to_decision(obs));
-        const StepResult r = link.client().step(Action{a.accel_mps2, a.lane_change});
+        const double accel = shielded_accel_mps2(obs.state, a.accel_mps2, policy_->driving().longitudinal_shield,
+                                                 params.accel_lag_alpha);
+        const StepResult r = link.client().step(Action{accel, a.lane_change});
         ret += r.reward;
         cost += r.cost;
         ++steps;

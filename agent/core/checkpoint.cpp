@@ -45,6 +45,7 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   w.put(c.pid.delta_d_ema_alpha);
   w.put(static_cast<std::int32_t>(c.pid.d_delay_updates));
   put_phase_input(w, c.phase_input);
+  put_version5_fields(w, c.longitudinal_shield, c.accel_lag_alpha);
 }
 
 PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
@@ -78,6 +79,7 @@ PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
     c.pid.d_delay_updates = r.get<std::int32_t>("pid d_delay_updates");
     c.phase_input = get_phase_input(r);
   }
+  if (version >= 5) get_version5_fields(r, c.longitudinal_shield, c.accel_lag_alpha);
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {

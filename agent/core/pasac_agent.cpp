@@ -96,8 +96,7 @@ double PasacAgent::jc() const {
 void PasacAgent::export_policy(const std::string& path) const { make_policy().save(path); }
 
 Policy PasacAgent::make_policy() const {
-  return Policy(learner_.actor, normalizer_, learner_.heads(), config_.lane_change_shield,
-                config_.ego_lane_change_mode);
+  return Policy(learner_.actor, normalizer_, learner_.heads(), DrivingSettings::of(config_));
 }
 
 void PasacAgent::copy_policy_to(Policy& policy) const { policy.set_actor_params(learner_.actor.params()); }

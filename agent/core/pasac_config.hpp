@@ -82,6 +82,25 @@ struct ShieldSettings {
   void validate() const;
 };
 
+// The longitudinal safety layer (not in the paper): the commanded acceleration is capped so that the ego's speed
+// stays under the speed from which braking at brake_mps2 matches its leader's speed min_gap_m behind it
+// (app/longitudinal_shield.hpp). Applied to every action taken in training and evaluation, and kept with an
+// exported policy.
+struct LongitudinalShieldSettings {
+  bool enabled = false;      // longitudinal_shield: cap the acceleration when closing on the leader
+  double min_gap_m = 2.0;    // longitudinal_shield_gap_m: bumper gap left once the ego has matched the leader, m
+  double brake_mps2 = 0.5;   // longitudinal_shield_brake_mps2: the constant braking the bound plans with, m/s^2
+
+  // Throws std::invalid_argument naming a setting that is negative or non-finite.
+  void validate() const;
+};
+
+// Actuator lag factor that executes the command itself (lc::kNoLagAlpha of the environment).
+inline constexpr double kNoAccelLag = 1.0;
+
+// Throws std::invalid_argument naming an actuator lag factor outside (0, 1].
+void validate_accel_lag_alpha(double alpha);
+
 struct PasacConfig {
   Algorithm algorithm = Algorithm::kPasacPidLag;  // PASAC or PASAC-PIDLag
   int state_dim = 10;                   // observation width (lc::kStateDim)
@@ -111,6 +130,9 @@ struct PasacConfig {
   ShieldSettings lane_change_shield;    // lane-change shield (off: the paper)
   int ego_lane_change_mode = 0;         // env.ego_lane_change_mode: the ego's SUMO lane-change mode sent with
                                         // every reset, in [0, 4095]; kept with checkpoints and the exported policy
+  LongitudinalShieldSettings longitudinal_shield;  // longitudinal safety layer (off: the paper)
+  double accel_lag_alpha = kNoAccelLag;  // env.accel_lag_alpha: the ego's actuator lag sent with every reset, in
+                                         // (0, 1] (1: none, the paper); kept with checkpoints and the exported policy
   int jc_window_episodes = 10;          // Jc = mean cost of this many last finished episodes
   std::uint64_t seed = 1;               // seeds init, action noise and replay sampling
 

@@ -65,20 +65,39 @@ PhaseInput get_phase_input(BinaryReader& r) {
   return static_cast<PhaseInput>(code);
 }
 
-Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, ShieldSettings shield,
-               int ego_lane_change_mode)
-    : actor_(std::move(actor)),
-      normalizer_(std::move(normalizer)),
-      heads_(heads),
-      shield_(shield),
-      ego_lane_change_mode_(ego_lane_change_mode) {
+void put_version5_fields(BinaryWriter& w, const LongitudinalShieldSettings& shield, double accel_lag_alpha) {
+  w.put(static_cast<std::uint8_t>(shield.enabled));
+  w.put(shield.min_gap_m);
+  w.put(shield.brake_mps2);
+  w.put(accel_lag_alpha);
+}
+
+void get_version5_fields(BinaryReader& r, LongitudinalShieldSettings& shield, double& accel_lag_alpha) {
+  shield.enabled = r.get<std::uint8_t>("longitudinal_shield") != 0;
+  shield.min_gap_m = r.get<double>("longitudinal_shield_gap_m");
+  shield.brake_mps2 = r.get<double>("longitudinal_shield_brake_mps2");
+  accel_lag_alpha = r.get<double>("accel_lag_alpha");
+}
+
+DrivingSettings DrivingSettings::of(const PasacConfig& config) {
+  return {config.lane_change_shield, config.ego_lane_change_mode, config.longitudinal_shield, config.accel_lag_alpha};
+}
+
+void DrivingSettings::validate() const {
+  lane_change_shield.validate();
+  validate_ego_lane_change_mode(ego_lane_change_mode);
+  longitudinal_shield.validate();
+  validate_accel_lag_alpha(accel_lag_alpha);
+}
+
+Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, DrivingSettings driving)
+    : actor_(std::move(actor)), normalizer_(std::move(normalizer)), heads_(heads), driving_(driving) {
   if (normalizer_.size() + static_cast<std::size_t>(phase_input_width(heads_.phase_input)) !=
       static_cast<std::size_t>(actor_.in_size()))
     throw std::invalid_argument("Policy: normalizer size and phase input " + phase_input_name(heads_.phase_input) +
                                 " do not match the actor input");
   if (actor_.out_size() != 4) throw std::invalid_argument("Policy: actor must have 4 outputs");
-  shield_.validate();
-  validate_ego_lane_change_mode(ego_lane_change_mode_);
+  driving_.validate();
   ws_.resize(actor_.sizes(), 1);
   input_.resize(actor_.in_size(), 1);
 }
@@ -112,9 +131,10 @@ void Policy::save(const std::string& path) const {
   w.put_array(normalizer_.low().data(), normalizer_.size());
   w.put_array(normalizer_.high().data(), normalizer_.size());
   w.put(static_cast<std::uint8_t>(normalizer_.enabled()));
-  put_version2_fields(w, shield_, heads_.actor_sees_accel);
-  put_version3_fields(w, ego_lane_change_mode_);
+  put_version2_fields(w, driving_.lane_change_shield, heads_.actor_sees_accel);
+  put_version3_fields(w, driving_.ego_lane_change_mode);
   put_phase_input(w, heads_.phase_input);
+  put_version5_fields(w, driving_.longitudinal_shield, driving_.accel_lag_alpha);
   write_container_atomic(path, kPolicyMagic, kFileVersion, w.bytes());
 }
 
@@ -151,10 +171,9 @@ Policy Policy::load(const std::string& path) {
   r.get_array(low.data(), dim, "state_low");
   r.get_array(high.data(), dim, "state_high");
   const bool enabled = r.get<std::uint8_t>("normalizer enabled") != 0;
-  ShieldSettings shield;
-  if (version >= 2) get_version2_fields(r, shield, heads.actor_sees_accel);
-  int ego_lane_change_mode = 0;
-  if (version >= 3) get_version3_fields(r, ego_lane_change_mode);
+  DrivingSettings driving;
+  if (version >= 2) get_version2_fields(r, driving.lane_change_shield, heads.actor_sees_accel);
+  if (version >= 3) get_version3_fields(r, driving.ego_lane_change_mode);
   if (version >= 4) {
     try {
       heads.phase_input = get_phase_input(r);
@@ -162,9 +181,10 @@ Policy Policy::load(const std::string& path) {
       throw CheckpointError(path + ": " + e.what());
     }
   }
+  if (version >= 5) get_version5_fields(r, driving.longitudinal_shield, driving.accel_lag_alpha);
   if (r.remaining() != 0) throw CheckpointError(path + ": " + std::to_string(r.remaining()) + " unread payload bytes");
   try {
-    return Policy(std::move(actor), ObsNormalizer(low, high, enabled), heads, shield, ego_lane_change_mode);
+    return Policy(std::move(actor), ObsNormalizer(low, high, enabled), heads, driving);
   } catch (const std::invalid_argument& e) {
     throw CheckpointError(path + ": " + e.what());
   }

@@ -36,16 +36,35 @@ void put_phase_input(BinaryWriter& w, PhaseInput phase);
 // Reads the field put_phase_input writes; throws CheckpointError on an unknown code.
 PhaseInput get_phase_input(BinaryReader& r);
 
+// The fields that version 5 of policy and checkpoint files adds, in file order: the longitudinal shield (enabled u8,
+// min_gap_m, brake_mps2 f64) and the actuator lag (accel_lag_alpha f64).
+void put_version5_fields(BinaryWriter& w, const LongitudinalShieldSettings& shield, double accel_lag_alpha);
+// Reads the fields put_version5_fields writes (no range checks: PasacConfig and Policy validate them).
+void get_version5_fields(BinaryReader& r, LongitudinalShieldSettings& shield, double& accel_lag_alpha);
+
+// How a policy drives besides its actor, all settings of its training: the caller applies them when acting.
+struct DrivingSettings {
+  ShieldSettings lane_change_shield;               // applied to lane_change_allowed
+  int ego_lane_change_mode = 0;                    // sent with every reset, in [0, 4095]
+  LongitudinalShieldSettings longitudinal_shield;  // applied to the commanded acceleration
+  double accel_lag_alpha = kNoAccelLag;            // sent with every reset, in (0, 1]
+
+  // The settings of a learner's config.
+  static DrivingSettings of(const PasacConfig& config);
+  // Throws std::invalid_argument naming a setting out of range.
+  void validate() const;
+};
+
 class Policy {
  public:
   // Version of the exported policy file format (2 adds the lane-change shield, 3 the ego's lane-change mode,
-  // 4 the phase input; 1 to 3 still load, with the shield off / mode 0 / no phase input).
-  static constexpr std::uint32_t kFileVersion = 4;
+  // 4 the phase input, 5 the longitudinal shield and the actuator lag; 1 to 4 still load, with the shields
+  // off / mode 0 / no phase input / no lag).
+  static constexpr std::uint32_t kFileVersion = 5;
 
   Policy() = default;
-  // A policy from an actor, its observation scaling, head constants, shield and the ego's lane-change mode.
-  Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, ShieldSettings shield = {},
-         int ego_lane_change_mode = 0);
+  // A policy from an actor, its observation scaling, head constants and driving settings.
+  Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, DrivingSettings driving = {});
 
   // Reads an exported policy file; throws CheckpointError saying why a file is refused.
   static Policy load(const std::string& path);
@@ -63,9 +82,11 @@ class Policy {
   // Replaces the actor parameters (same shape; no allocation). Throws on a shape mismatch.
   void set_actor_params(const nn::Vector<float>& params);
   // Lane-change shield the policy was trained with (the caller applies it to lane_change_allowed).
-  const ShieldSettings& shield() const { return shield_; }
+  const ShieldSettings& shield() const { return driving_.lane_change_shield; }
   // SUMO lane-change mode of the ego the policy was trained with (the caller sends it with every reset).
-  int ego_lane_change_mode() const { return ego_lane_change_mode_; }
+  int ego_lane_change_mode() const { return driving_.ego_lane_change_mode; }
+  // Everything the policy drives with besides its actor (shields, lane-change mode, actuator lag).
+  const DrivingSettings& driving() const { return driving_; }
   // Observation scaling.
   const ObsNormalizer& normalizer() const { return normalizer_; }
   // Head constants.
@@ -75,8 +96,7 @@ class Policy {
   nn::Mlp<float> actor_;               // s -> {mean, log-std, 2 logits}
   ObsNormalizer normalizer_;           // raw -> scaled state
   HeadConstants heads_;                // clamp and squash constants
-  ShieldSettings shield_;              // lane-change shield of training
-  int ego_lane_change_mode_ = 0;       // ego's SUMO lane-change mode of training, in [0, 4095]
+  DrivingSettings driving_;            // shields, lane-change mode and actuator lag of training
   nn::MlpWorkspace<float> ws_;         // one-column activations
   nn::Matrix<float> input_;            // scaled state and phase input, (input_dim x 1)
 };

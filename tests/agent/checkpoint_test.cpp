@@ -137,7 +137,7 @@ TEST_F(CorruptFile, TruncatedFileIsRefused) {
 TEST_F(CorruptFile, OtherVersionIsRefused) {
   bytes[8] = static_cast<char>(bytes[8] + 1);
   write_bytes(path, bytes);
-  EXPECT_NE(load_error().find("unsupported version 5"), std::string::npos) << load_error();
+  EXPECT_NE(load_error().find("unsupported version 6"), std::string::npos) << load_error();
 }
 
 TEST_F(CorruptFile, WrongMagicIsRefused) {
@@ -236,6 +236,9 @@ TEST(Policy, ExportedPolicyActsLikeTheAgent) {
 }
 
 constexpr std::size_t kContainerHeader = 8 + 4 + 8 + 8;  // magic, version, payload size, checksum, bytes
+// Bytes version 5 adds at the end of a policy payload and after the version-4 config fields of a checkpoint:
+// the longitudinal shield (u8, f64, f64) and the actuator lag (f64).
+constexpr std::size_t kVersion5Bytes = 1 + 8 + 8 + 8;
 
 // A container rewritten as an older `version` without its last `drop` payload bytes (the fields later
 // versions added).
@@ -256,7 +259,7 @@ TEST(Policy, KeepsTheLaneChangeShieldAndReadsVersion1Files) {
   EXPECT_EQ(shielded.shield().min_gap_m, 12.5);
   EXPECT_EQ(shielded.shield().min_ttc_s, 3.0);
   // A policy file of version 1 (before the shield) loads with the shield off and the same actor.
-  rewrite_as_version(path, "LCPOLICY", 1, 1 + 8 + 8 + 1 + 4 + 4);
+  rewrite_as_version(path, "LCPOLICY", 1, 1 + 8 + 8 + 1 + 4 + 4 + kVersion5Bytes);
   const Policy old = Policy::load(path);
   EXPECT_FALSE(old.shield().enabled);
   EXPECT_TRUE(old.actor().params() == shielded.actor().params());
@@ -280,7 +283,7 @@ TEST(Policy, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
   const Policy loaded = Policy::load(path);
   EXPECT_EQ(loaded.ego_lane_change_mode(), 512);
   // A policy file of version 2 (before the mode) loads with mode 0, its shield and the same actor.
-  rewrite_as_version(path, "LCPOLICY", 2, 4 + 4);
+  rewrite_as_version(path, "LCPOLICY", 2, 4 + 4 + kVersion5Bytes);
   const Policy old = Policy::load(path);
   EXPECT_EQ(old.ego_lane_change_mode(), 0);
   EXPECT_TRUE(old.shield().enabled);
@@ -291,7 +294,9 @@ TEST(Policy, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
   PasacConfig bad = config;
   bad.ego_lane_change_mode = 4096;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
-  EXPECT_THROW(Policy(loaded.actor(), loaded.normalizer(), loaded.heads(), {}, -1), std::invalid_argument);
+  DrivingSettings bad_mode;
+  bad_mode.ego_lane_change_mode = -1;
+  EXPECT_THROW(Policy(loaded.actor(), loaded.normalizer(), loaded.heads(), bad_mode), std::invalid_argument);
 }
 
 // Offset of the ego's lane-change mode (version 3) in a checkpoint payload: the config echo before it
@@ -301,9 +306,9 @@ std::size_t mode_offset(const PasacConfig& c) {
          5 * 8 + 4 + 4 + 8 + (1 + 8 + 8 + 1);
 }
 
-// A checkpoint payload of `agent` without the fields version 4 added: the 24 bytes after the ego's lane-change
-// mode (PID smoothing, phase input) and, after the PID state, p_ema and the D history, which the Jc window,
-// the counters, the RNGs and the buffer (if saved with it) follow.
+// A checkpoint payload of `agent` without the fields versions 4 and 5 added: the 24 + kVersion5Bytes bytes after
+// the ego's lane-change mode (PID smoothing, phase input; longitudinal shield, lag) and, after the PID state,
+// p_ema and the D history, which the Jc window, the counters, the RNGs and the buffer (if saved with it) follow.
 std::string without_version4_fields(const std::string& payload, const PasacAgent& agent, bool with_buffer) {
   const std::size_t config_at = mode_offset(agent.config()) + 4;
   std::int32_t delay = 0;
@@ -314,8 +319,57 @@ std::string without_version4_fields(const std::string& payload, const PasacAgent
   if (with_buffer) tail += 8 + 8 + 8 + static_cast<std::size_t>(buffer.size() * (buffer.stride() * 4 + 4));
   const std::size_t pid_fields = 8 + 4 + 8 * agent.pid().state().d_history.size();
   const std::size_t pid_at = payload.size() - tail - pid_fields;
-  return payload.substr(0, config_at) + payload.substr(config_at + 24, pid_at - config_at - 24) +
+  const std::size_t config_fields = 24 + kVersion5Bytes;
+  return payload.substr(0, config_at) + payload.substr(config_at + config_fields, pid_at - config_at - config_fields) +
          payload.substr(pid_at + pid_fields);
+}
+
+// A checkpoint payload of `agent` without the fields version 5 added (after the version-4 config fields).
+std::string without_version5_fields(const std::string& payload, const PasacAgent& agent) {
+  const std::size_t at = mode_offset(agent.config()) + 4 + 24;
+  return payload.substr(0, at) + payload.substr(at + kVersion5Bytes);
+}
+
+TEST(Policy, KeepsTheLongitudinalShieldAndTheLagAndReadsVersion4Files) {
+  PasacConfig config = tiny_agent_config(Algorithm::kPasacPidLag);
+  config.longitudinal_shield = {true, 3.5, 0.75};
+  config.accel_lag_alpha = 0.25;
+  PasacAgent agent(config, test::state_low(), test::state_high());
+  const std::string path = temp_path("longitudinal.lcp");
+  agent.export_policy(path);
+  const Policy loaded = Policy::load(path);
+  EXPECT_TRUE(loaded.driving().longitudinal_shield.enabled);
+  EXPECT_EQ(loaded.driving().longitudinal_shield.min_gap_m, 3.5);
+  EXPECT_EQ(loaded.driving().longitudinal_shield.brake_mps2, 0.75);
+  EXPECT_EQ(loaded.driving().accel_lag_alpha, 0.25);
+  // A checkpoint keeps them, and so does the policy made from it (`agent export`, `agent watch`).
+  const std::string ck = temp_path("longitudinal.ckpt"), ck4 = temp_path("longitudinal_v4.ckpt");
+  agent.save_checkpoint(ck, false);
+  const auto restored = PasacAgent::load_checkpoint(ck);
+  EXPECT_EQ(restored->config().accel_lag_alpha, 0.25);
+  EXPECT_EQ(restored->make_policy().driving().longitudinal_shield.min_gap_m, 3.5);
+  // Version-4 files (before these fields) load with the shield off and no lag, the same actor.
+  rewrite_as_version(path, "LCPOLICY", 4, kVersion5Bytes);
+  const Policy old = Policy::load(path);
+  EXPECT_FALSE(old.driving().longitudinal_shield.enabled);
+  EXPECT_EQ(old.driving().accel_lag_alpha, 1.0);
+  EXPECT_TRUE(old.actor().params() == loaded.actor().params());
+  write_container_atomic(ck4, "LCPASACK", 4, without_version5_fields(read_bytes(ck).substr(kContainerHeader), agent));
+  const auto old_ck = PasacAgent::load_checkpoint(ck4);
+  EXPECT_FALSE(old_ck->config().longitudinal_shield.enabled);
+  EXPECT_EQ(old_ck->config().accel_lag_alpha, 1.0);
+  EXPECT_TRUE(old_ck->learner().actor.params() == restored->learner().actor.params());
+  // Out-of-range settings are refused, in a config and in a policy.
+  PasacConfig bad = config;
+  bad.accel_lag_alpha = 0.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = config;
+  bad.longitudinal_shield.min_gap_m = -1.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  DrivingSettings lagless = loaded.driving();
+  lagless.accel_lag_alpha = 1.5;
+  EXPECT_THROW(Policy(loaded.actor(), loaded.normalizer(), loaded.heads(), lagless), std::invalid_argument);
+  for (const auto& p : {path, ck, ck4}) std::filesystem::remove(p);
 }
 
 TEST(Checkpoint, ReadsVersion3FilesAndContinuesAsTheVersion4File) {

@@ -169,11 +169,11 @@ TEST(PhaseInput, CheckpointAndPolicyFileKeepTheSetting) {
   const std::array<double, 10> s{5, 50, 5, 50, 5, 50, 5, 50, 5, 0};
   for (int steps = 0; steps < 10; ++steps)
     EXPECT_EQ(policy.act(s, steps == 0, true, rng, steps).accel_mps2, agent.act(s, steps == 0, true, steps).accel_mps2);
-  // A version-3 policy file (before the phase input) loads as "none".
+  // A version-3 policy file (without the phase input and version 5's shield and lag fields) loads as "none".
   none.export_policy(path);
   const std::string bytes = read_bytes(path);
   constexpr std::size_t kHeader = 8 + 4 + 8 + 8;
-  write_container_atomic(path, "LCPOLICY", 3, bytes.substr(kHeader, bytes.size() - kHeader - 4));
+  write_container_atomic(path, "LCPOLICY", 3, bytes.substr(kHeader, bytes.size() - kHeader - 4 - (1 + 8 + 8 + 8)));
   const Policy old = Policy::load(path);
   EXPECT_EQ(old.heads().phase_input, PhaseInput::kNone);
   EXPECT_TRUE(old.actor().params() == none.learner().actor.params());

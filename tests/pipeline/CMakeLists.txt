@@ -7,3 +7,6 @@ set_tests_properties(checkpoint_sigkill PROPERTIES LABELS "sumo;fault" TIMEOUT 4
 # SUMO and a bridge killed during training and evaluation; both finish on their own (label fault).
 add_test(NAME train_survives_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_survives_faults.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(train_survives_faults PROPERTIES LABELS "sumo;fault" TIMEOUT 600)
+# The longitudinal shield, the actuator lag and the collision cost through training and evaluation (label sumo).
+add_test(NAME longitudinal_shield COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/longitudinal_shield.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(longitudinal_shield PROPERTIES LABELS "sumo;pipeline" TIMEOUT 400)

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# The longitudinal shield, the actuator lag and the collision cost with real SUMO, bridges and the launch scripts:
+#  1. a tiny training run with env.collision_cost at a high density (random actions): every episode that ends in
+#     a collision carries at least that cost in episodes.csv;
+#  2. a tiny training run with the shield and a lag: its policy keeps both, and an evaluation with a config that
+#     does not name them still applies them: every executed acceleration is the lagged command (but at a standstill);
+#  3. a committed policy (trained without the shield) evaluated with eval.longitudinal_shield and a long kept gap:
+#     every command is at most the shield's cap from the state before it, and the cap binds.
+# Usage: longitudinal_shield.sh BUILD_DIR
+set -euo pipefail
+build_dir="$1"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+small=(--set agent.batch_size=32 --set agent.buffer_capacity=5000 --set "agent.actor_hidden=[32, 32]"
+       --set "agent.critic_hidden=[32, 32]" --set train.log_every_steps=200 --set env.time_limit_s=30)
+
+# 1. Collision cost: random actions only (learning never starts) at 40 veh/km collide often.
+"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name crash --total-steps 1500 "${small[@]}" \
+  --set agent.learning_starts=2000 --set env.density_veh_per_km=40 --set env.collision_cost=50
+grep -q '^collision_cost = 50.0$' "$tmp/runs/crash/config.toml" || fail "config.toml does not hold env.collision_cost"
+awk -F, '
+  NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+  $col["collided"] == 1 { ++crashes; if ($col["cost"] < 50) bad = 1 }
+  END { printf "collided episodes: %d\n", crashes; exit (bad || crashes == 0) }' "$tmp/runs/crash/episodes.csv" \
+  || fail "no collision, or a collided episode without the collision cost, in episodes.csv"
+
+# 2. Shield and lag, kept with the policy.
+"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name shield --total-steps 800 "${small[@]}" \
+  --set agent.learning_starts=300 --set agent.longitudinal_shield=true --set agent.longitudinal_shield_gap_m=150 \
+  --set env.accel_lag_alpha=0.3 --set env.density_veh_per_km=30
+policy="$tmp/runs/shield/policy.lcp"
+[ -s "$policy" ] || fail "training left no policy"
+"$root/launch_scripts/eval.sh" --bridges 1 --no-sumo-driver --policy "p=$policy" --episodes 3 --densities 30 \
+  --out "$tmp/eval" --set eval.trace_episodes=3 --set env.time_limit_s=40 2>&1 | tee "$tmp/eval.log"
+grep -q 'p: longitudinal shield on (speed bound: braking at 0.5 m/s^2 matches the leader 150 m behind it)' "$tmp/eval.log" \
+  || fail "evaluation does not report the policy's longitudinal shield"
+grep -q 'p: ego lane-change mode 0, actuator lag 0.3' "$tmp/eval.log" || fail "evaluation does not use the policy's lag"
+# The lag is applied (cap 0 in this awk check: the tiny policy brakes to a standstill and is never capped).
+awk -F, '
+  function max(a, b) { return a > b ? a : b }
+  function min(a, b) { return a < b ? a : b }
+  NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+  {
+    if (prev_episode == $col["episode"]) {
+      ++steps
+      a = prev[col["a_ego"]]
+      lagged = a + 0.3 * (min(5, max(-9.8, $col["accel_commanded_mps2"])) - a)
+      # (a collision step, and a step that ends at a standstill, execute what SUMO could)
+      if ($col["collided"] != 1 && $col["ego_speed_mps"] > 0 && (lagged - $col["accel_executed_mps2"])^2 > 1e-8) {
+        ++unlagged; printf "step %d: executed %g, lagged command %g\n", $col["step"], $col["accel_executed_mps2"], lagged
+      }
+    }
+    split($0, prev, ","); prev_episode = $col["episode"]
+  }
+  END { printf "steps %d, not lagged %d\n", steps, unlagged; exit (steps == 0 || unlagged > 0) }' \
+  "$tmp/eval/traces/p_d30.csv" || fail "an executed acceleration that is not the lagged command"
+
+# 3. The cap, on a policy that drives at speed: a committed one, with the shield given at evaluation and a kept
+# gap of 150 m, so that it binds whenever the ego is faster than a leader within 150 m.
+"$root/launch_scripts/eval.sh" --bridges 1 --no-sumo-driver --policy "c=$root/results/policies/pasac_pidlag_shield_rcoll_blind.lcp" \
+  --episodes 2 --densities 18 --out "$tmp/eval_cap" --set eval.trace_episodes=2 --set env.time_limit_s=40 \
+  --set eval.longitudinal_shield=true --set agent.longitudinal_shield_gap_m=150 2>&1 | tee "$tmp/eval_cap.log"
+grep -q 'c: longitudinal shield on (speed bound: braking at 0.5 m/s^2 matches the leader 150 m behind it)' "$tmp/eval_cap.log" \
+  || fail "evaluation does not report the shield eval.longitudinal_shield gives"
+awk -F, '
+  function max(a, b) { return a > b ? a : b }
+  NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+  {
+    if (prev_episode == $col["episode"]) {
+      ++steps
+      v = prev[col["v_ego"]]; room = prev[col["d_F0"]] - 150; lead = max(0, prev[col["v_F0"]])
+      cap = ((room > 0 ? lead + sqrt(2 * 0.5 * room) : lead) - v) / 0.1  # no lag: the cap is on the command itself
+      cmd = $col["accel_commanded_mps2"]
+      if (cap < 5) {
+        ++capped
+        if (cmd > max(cap, -9.8) + 1e-6) { ++over; printf "step %d: command %g above the cap %g\n", $col["step"], cmd, cap }
+      }
+    }
+    split($0, prev, ","); prev_episode = $col["episode"]
+  }
+  END { printf "steps %d, capped %d, over the cap %d\n", steps, capped, over; exit (capped < 20 || over > 0) }' \
+  "$tmp/eval_cap/traces/c_d18.csv" || fail "a command above the shield's cap, or a cap that never bound"
+echo "longitudinal shield test passed"
