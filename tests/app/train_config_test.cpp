@@ -45,6 +45,25 @@ TEST(TrainConfig, CommittedConfigsLoad) {
   }
 }
 
+TEST(TrainConfig, RecommendedConfigsChangeOnlyTheirNamedKeys) {
+  for (const auto& [name, algorithm] : {std::pair{"recommended", "pasac_pidlag"}, std::pair{"pasac_recommended", "pasac"}}) {
+    TrainConfig c = load_config(std::string(LC_CONFIGS_DIR) + "/" + name + ".toml", {});
+    EXPECT_EQ(agent::algorithm_name(c.agent.algorithm), algorithm) << name;
+    EXPECT_TRUE(c.agent.longitudinal_shield.enabled) << name;
+    EXPECT_EQ(c.agent.ego_lane_change_mode, 512) << name;
+    EXPECT_EQ(c.agent.accel_lag_alpha, 0.2) << name;
+    EXPECT_EQ(c.env.jerk_weight, 0.05) << name;
+    EXPECT_TRUE(training_reward_includes_collision(c)) << name;
+    // With those keys back at their defaults, the rest is the paper's configuration.
+    c.agent.longitudinal_shield.enabled = false;
+    c.agent.ego_lane_change_mode = 0;
+    c.agent.accel_lag_alpha = 1.0;
+    c.env.jerk_weight = 0.005;
+    c.env.reward_collision = "auto";
+    EXPECT_EQ(to_toml(c), to_toml(default_config(algorithm))) << name;
+  }
+}
+
 void expect_error(const std::string& text, const std::vector<std::string>& overrides, const std::string& needle) {
   const std::string path = write_temp("lc_config_bad.toml", text);
   try {
