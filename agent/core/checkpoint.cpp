@@ -304,6 +304,14 @@ void PasacAgent::restore_checkpoint(const std::string& path) {
     throw CheckpointError(path + ": ego_lane_change_mode " + std::to_string(c.ego_lane_change_mode) +
                           " does not match this agent's " + std::to_string(config_.ego_lane_change_mode) +
                           " (env.ego_lane_change_mode of the run)");
+  if (c.accel_lag_alpha != config_.accel_lag_alpha)
+    throw CheckpointError(path + ": accel_lag_alpha " + std::to_string(c.accel_lag_alpha) + " does not match this agent's " +
+                          std::to_string(config_.accel_lag_alpha) + " (env.accel_lag_alpha of the run)");
+  if (c.longitudinal_shield.enabled != config_.longitudinal_shield.enabled ||
+      (c.longitudinal_shield.enabled && (c.longitudinal_shield.min_gap_m != config_.longitudinal_shield.min_gap_m ||
+                                         c.longitudinal_shield.brake_mps2 != config_.longitudinal_shield.brake_mps2)))
+    throw CheckpointError(path + ": the longitudinal shield of the checkpoint does not match this agent's "
+                          "(agent.longitudinal_shield* of the run)");
   if (c.phase_input != config_.phase_input)
     throw CheckpointError(path + ": phase_input " + phase_input_name(c.phase_input) + " does not match this agent's " +
                           phase_input_name(config_.phase_input) + " (agent.phase_input of the run)");

@@ -78,7 +78,7 @@ class PasacAgent {
   // Builds an agent from a checkpoint (its own config); throws CheckpointError saying why a file is refused.
   static std::unique_ptr<PasacAgent> load_checkpoint(const std::string& path);
   // Restores a checkpoint into this agent; refuses (CheckpointError) a different algorithm, shape, state size,
-  // ego lane-change mode or phase input.
+  // ego lane-change mode, actuator lag, longitudinal shield or phase input.
   void restore_checkpoint(const std::string& path);
   // Writes the actor and the scaling as a policy file for Policy::load.
   void export_policy(const std::string& path) const;

@@ -359,6 +359,23 @@ TEST(Policy, KeepsTheLongitudinalShieldAndTheLagAndReadsVersion4Files) {
   EXPECT_FALSE(old_ck->config().longitudinal_shield.enabled);
   EXPECT_EQ(old_ck->config().accel_lag_alpha, 1.0);
   EXPECT_TRUE(old_ck->learner().actor.params() == restored->learner().actor.params());
+  // Resuming with another lag or shield is refused, naming what differs.
+  PasacConfig other_lag = config;
+  other_lag.accel_lag_alpha = 1.0;
+  PasacAgent unlagged(other_lag, test::state_low(), test::state_high());
+  try {
+    unlagged.restore_checkpoint(ck);
+    ADD_FAILURE() << "restored a lag-0.25 checkpoint into an agent without a lag";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("accel_lag_alpha 0.250000 does not match this agent's 1.000000"),
+              std::string::npos) << e.what();
+  }
+  PasacConfig other_gap = config;
+  other_gap.longitudinal_shield.min_gap_m = 2.0;
+  PasacAgent wider(other_gap, test::state_low(), test::state_high());
+  EXPECT_THROW(wider.restore_checkpoint(ck), CheckpointError);
+  PasacAgent same(config, test::state_low(), test::state_high());
+  EXPECT_NO_THROW(same.restore_checkpoint(ck));
   // Out-of-range settings are refused, in a config and in a policy.
   PasacConfig bad = config;
   bad.accel_lag_alpha = 0.0;
