@@ -5,7 +5,8 @@
 #   launch_scripts/sweep.sh run SWEEP_FILE --slurm [--partition P --time T --cpus-per-task C --mem M
 #                                                   --max-parallel K --dry-run]   one Slurm job array
 #   launch_scripts/sweep.sh status SWEEP_FILE               one line per run
-#   launch_scripts/sweep.sh collect SWEEP_FILE [--out DIR]  eval.csv, summary.csv/.md (95 % bootstrap), curves
+#   launch_scripts/sweep.sh collect SWEEP_FILE [--out DIR] [--policies DIR]
+#                                 eval.csv, summary.csv/.md (95 % bootstrap), curves, episode figures, policies
 #   launch_scripts/sweep.sh list SWEEP_FILE                 the runs the file expands to
 # Example: launch_scripts/sweep.sh run sweep/examples/tiny.toml --local 2
 set -euo pipefail

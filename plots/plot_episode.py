@@ -3,10 +3,14 @@
 time, lane changes marked (dashed line) and a collision marked (red cross).
 
 usage: /usr/bin/python3 plots/plot_episode.py --trace results/traces/pasac_pidlag_d15.csv
-           [--episode N | --pick lane_change | --pick collision] --out results/episode_lane_change.png
+           [--episode N | --pick KIND] [--lane-change-window-s 5] --out results/episode_lane_change.png
 The trace CSV has one row per step with columns episode, sim_time_s, v_ego, a_ego, d_F0,
 lane_change_executed, collided (written by `agent eval` and by `rollout`).
-With --pick, the first episode with a lane change (or a collision) is drawn; exits 3 if there is none.
+--pick draws the first episode of a kind (exits 3 if there is none):
+  lane_change                   one with an executed lane change (the paper's figure 3)
+  collision                     one that ends in a collision
+  collision_after_lane_change   a collision within --lane-change-window-s of an executed lane change (figure 5)
+  collision_following           a collision with no lane change in that window: car following (figure 7)
 """
 import argparse
 import csv
@@ -19,40 +23,51 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
-def main():
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--trace", required=True, help="per-step trace CSV")
-    p.add_argument("--episode", type=int, default=None, help="episode number to draw")
-    p.add_argument("--pick", choices=["lane_change", "collision"], default=None,
-                   help="draw the first episode with a lane change / a collision")
-    p.add_argument("--title", default="", help="figure title")
-    p.add_argument("--out", required=True, help="PNG file to write")
-    a = p.parse_args()
+PICKS = ("lane_change", "collision", "collision_after_lane_change", "collision_following")  # --pick kinds
 
-    with open(a.trace, newline="") as f:
+
+def read_episodes(path):
+    """The trace's rows (dicts of text) grouped by episode number, in file order within an episode."""
+    with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     episodes = {}
     for r in rows:
         episodes.setdefault(int(r["episode"]), []).append(r)
-    if not episodes:
-        raise SystemExit(f"{a.trace} has no rows")
+    return episodes
 
-    def flag(r, key):
-        return r[key].strip().lower() in ("1", "true")
 
-    chosen = a.episode
-    if chosen is None:
-        key = {"lane_change": "lane_change_executed", "collision": "collided", None: None}[a.pick]
-        for ep, steps in sorted(episodes.items()):
-            if key is None or any(flag(r, key) for r in steps):
-                chosen = ep
-                break
-        if chosen is None:
-            print(f"no episode with a {a.pick} in {a.trace}", file=sys.stderr)
-            sys.exit(3)
-    if chosen not in episodes:
-        raise SystemExit(f"episode {chosen} not in {a.trace}")
-    steps = episodes[chosen]
+def flag(row, key):
+    """A 0/1 trace column as a bool."""
+    return row[key].strip().lower() in ("1", "true")
+
+
+def kind_of(steps, kind, window_s):
+    """Whether an episode's steps are of a --pick kind (None: any episode)."""
+    if kind is None:
+        return True
+    if kind == "lane_change":
+        return any(flag(r, "lane_change_executed") for r in steps)
+    crashes = [float(r["sim_time_s"]) for r in steps if flag(r, "collided")]
+    if not crashes:
+        return False
+    if kind == "collision":
+        return True
+    t_crash = crashes[0]
+    changed = any(flag(r, "lane_change_executed") and t_crash - window_s <= float(r["sim_time_s"]) <= t_crash
+                  for r in steps)
+    return changed if kind == "collision_after_lane_change" else not changed
+
+
+def pick_episode(episodes, kind, window_s=5.0):
+    """The lowest episode number of a kind (see PICKS), or None."""
+    for ep, steps in sorted(episodes.items()):
+        if kind_of(steps, kind, window_s):
+            return ep
+    return None
+
+
+def draw(steps, title, out):
+    """Speed, acceleration and leader gap of one episode's steps over time, into a PNG."""
     t = [float(r["sim_time_s"]) for r in steps]
     series = [("v_ego", "ego speed (m/s)"), ("a_ego", "ego acceleration (m/s^2)"),
               ("d_F0", "gap to leader (m)")]
@@ -67,10 +82,38 @@ def main():
             if flag(r, "collided"):
                 ax.plot(float(r["sim_time_s"]), float(r[col]), "rx", ms=10)
     axes[-1].set_xlabel("time (s)")
-    fig.suptitle(a.title or f"{os.path.basename(a.trace)} episode {chosen} (dashed: lane change)")
+    fig.suptitle(title)
     fig.tight_layout()
-    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
-    fig.savefig(a.out, dpi=110)
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--trace", required=True, help="per-step trace CSV")
+    p.add_argument("--episode", type=int, default=None, help="episode number to draw")
+    p.add_argument("--pick", choices=PICKS, default=None, help="draw the first episode of this kind")
+    p.add_argument("--lane-change-window-s", type=float, default=5.0,
+                   help="a collision this soon after an executed lane change is one after a lane change, s")
+    p.add_argument("--title", default="", help="figure title")
+    p.add_argument("--out", required=True, help="PNG file to write")
+    a = p.parse_args()
+    if not a.lane_change_window_s >= 0:
+        p.error(f"--lane-change-window-s must be >= 0, got {a.lane_change_window_s}")
+
+    episodes = read_episodes(a.trace)
+    if not episodes:
+        raise SystemExit(f"{a.trace} has no rows")
+    chosen = a.episode
+    if chosen is None:
+        chosen = pick_episode(episodes, a.pick, a.lane_change_window_s)
+        if chosen is None:
+            print(f"no episode with a {a.pick.replace('_', ' ')} in {a.trace}", file=sys.stderr)
+            sys.exit(3)
+    if chosen not in episodes:
+        raise SystemExit(f"episode {chosen} not in {a.trace}")
+    draw(episodes[chosen], a.title or f"{os.path.basename(a.trace)} episode {chosen} (dashed: lane change)", a.out)
     print(f"wrote {a.out} (episode {chosen})")
 
 

@@ -27,6 +27,9 @@ Usage:
                                             [--figure breakdown.png]
   EVAL_OUT_DIR   a folder written by agent eval / launch_scripts/eval.sh: every traces/*.csv in it is read
   --collisions   also describe every collided episode
+  --first N      break down episodes 0..N-1 alone: an evaluation traces its first eval.trace_episodes episodes
+                 and (eval.trace_collisions, the default) every later one that ends in a collision, so give its
+                 trace_episodes for a breakdown not weighted towards collisions (--collisions still reads all)
   --out          write the markdown there (default: print it)
   --figure       a figure: per-phase jerk, |delta a| histogram and the jerkiest traced episode's acceleration, per
                  trace file (needs matplotlib)
@@ -297,9 +300,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("inputs", nargs="+", help="eval output folders (traces/*.csv) or trace CSV files")
     ap.add_argument("--collisions", action="store_true", help="describe every collided episode")
+    ap.add_argument("--first", type=int, help="break down episodes 0..FIRST-1 alone (the collisions: all)")
     ap.add_argument("--out", help="markdown file (default: stdout)")
     ap.add_argument("--figure", help="PNG figure path")
     args = ap.parse_args(argv)
+    if args.first is not None and args.first < 1:
+        ap.error(f"--first must be at least 1, got {args.first}")
     files = []
     for x in args.inputs:
         if os.path.isdir(x):
@@ -324,7 +330,13 @@ def main(argv=None):
         missing = [c for c in ("episode", "step", "accel_executed_mps2", "d_F0", "collided") if c not in t]
         if missing:
             sys.exit(f"trace_breakdown: {f} is not an evaluation trace (no column {', '.join(missing)})")
-        text, v, ep_jerk, eps = breakdown(name, t)
+        first = t
+        if args.first is not None:
+            keep = t["episode"] < args.first
+            if not keep.any():
+                sys.exit(f"trace_breakdown: {f} has no episode below --first {args.first}")
+            first = {k: col[keep] for k, col in t.items()}
+        text, v, ep_jerk, eps = breakdown(name, first)
         md.append(text)
         results[name] = (v, ep_jerk, eps)
         if args.collisions:

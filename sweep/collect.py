@@ -3,6 +3,7 @@
 seeds (beside the paper's numbers) and the training curves averaged over seeds.
 
 usage: /usr/bin/python3 sweep/collect.py SWEEP_DIR [--out DIR] [--controllers a,b,c] [--smooth 20]
+                                          [--policies DIR]
 
 Reads SWEEP_DIR/runs/<run_id>/run.json ({"id", "label", "seed", "kind", ...}; seed null for SUMO's
 driver), <run_id>/state.json if any ({"state": ..., "reason": ...}), <run_id>/eval/eval.csv (agent eval's
@@ -14,9 +15,13 @@ Writes into DIR (default SWEEP_DIR/collected):
   summary.md            the summary as Markdown tables, one per density, with the paper's rows, and a
                         list of the runs left out
   training_curves.png   mean over seeds and min-max band of return, cost, lambda and collision rate
+  episodes/             the paper's figures 3, 5 and 7 per controller, from its runs' evaluation traces
+                        (sweep/episode_figures.py)
+With --policies DIR, every evaluated run's exported actor (train/policy.lcp) is copied to
+DIR/<label>_s<seed>.lcp, the file its rows were evaluated with.
 Runs without eval/eval.csv, or whose state.json (written by the sweep tool) is not "done", are left out
-of the tables and listed. The tables need only the standard library; the curves need matplotlib and
-are skipped (and reported) without it.
+of the tables and listed. The tables need only the standard library; the curves and figures need
+matplotlib and are skipped (and reported) without it.
 """
 import argparse
 import csv
@@ -377,9 +382,44 @@ def write_text(path, text):
     os.replace(tmp, path)
 
 
-def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20):
-    """Writes eval.csv, summary.csv, summary.md and training_curves.png into out_dir; returns their paths.
-    controllers: labels to plot (None: all); the tables always hold every evaluated run."""
+POLICY_MAGIC = b"LCPOLICY"  # first bytes of an exported policy file (agent/core/binary_io.hpp)
+
+
+def copy_policies(runs, policies_dir):
+    """Copies each run's train/policy.lcp to policies_dir/<label>_s<seed>.lcp (atomically, only when it
+    differs); returns the paths written. A missing or foreign file is a CollectError naming it."""
+    written = []
+    for run in runs:
+        if run.kind != "policy":
+            continue
+        source = os.path.join(run.train_dir(), "policy.lcp")
+        try:
+            with open(source, "rb") as f:
+                data = f.read()
+        except OSError as e:
+            raise CollectError(f"{source}: cannot read the run's policy: {e}") from None
+        if not data.startswith(POLICY_MAGIC):
+            raise CollectError(f"{source}: not an exported policy (no {POLICY_MAGIC.decode()} header)")
+        target = os.path.join(policies_dir, f"{run.label}_s{run.seed}.lcp")
+        try:
+            with open(target, "rb") as f:
+                if f.read() == data:
+                    continue
+        except OSError:
+            pass
+        os.makedirs(policies_dir, exist_ok=True)
+        tmp = target + ".tmp"
+        with open(tmp, "wb") as f:
+            f.write(data)
+        os.replace(tmp, target)
+        written.append(target)
+    return written
+
+
+def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_dir=None):
+    """Writes eval.csv, summary.csv, summary.md, training_curves.png and episodes/ into out_dir, and with
+    policies_dir the evaluated runs' policies; returns the paths written. controllers: labels to plot (None:
+    all); the tables always hold every evaluated run."""
     rows, runs, skipped = gather(sweep_dir)
     labels = {r.label for r in runs}
     unknown = [c for c in controllers or [] if c not in labels]
@@ -417,6 +457,18 @@ def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20):
             written.append(png)
         else:
             notes.append("training curves not drawn: no run has a train/episodes.csv")
+    left_out = {run_id for run_id, _ in skipped}
+    evaluated = [r for r in runs if r.run_id not in left_out]
+    if plot_seed_curves is not None:
+        import episode_figures
+        try:
+            figures, missing = episode_figures.draw_all(evaluated, os.path.join(out_dir, "episodes"), controllers)
+        except (OSError, ValueError, KeyError) as e:
+            raise CollectError(f"episode figures: {e}") from None
+        written += figures
+        notes += missing
+    if policies_dir:
+        written += copy_policies(evaluated, policies_dir)
     path = os.path.join(out_dir, "summary.md")
     write_text(path, markdown(summary, read_paper_results(), skipped, notes))
     written.insert(2, path)
@@ -432,12 +484,14 @@ def main(argv=None):
     p.add_argument("--out", help="output folder (default SWEEP_DIR/collected)")
     p.add_argument("--controllers", help="comma-separated labels to plot (default: all)")
     p.add_argument("--smooth", type=int, default=20, help="moving-average window of the curves, in episodes")
+    p.add_argument("--policies", help="copy each evaluated run's policy here as <label>_s<seed>.lcp")
     a = p.parse_args(argv)
     if a.smooth < 1:
         p.error(f"--smooth must be at least 1, got {a.smooth}")
     controllers = [c for c in a.controllers.split(",") if c] if a.controllers else None
     try:
-        written = collect(a.sweep_dir, a.out or os.path.join(a.sweep_dir, "collected"), controllers, a.smooth)
+        written = collect(a.sweep_dir, a.out or os.path.join(a.sweep_dir, "collected"), controllers, a.smooth,
+                          a.policies)
     except CollectError as e:
         print(f"collect: error: {e}", file=sys.stderr)
         return 1

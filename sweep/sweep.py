@@ -8,7 +8,10 @@ usage (through launch_scripts/sweep.sh):
                           [--max-parallel K] [--signal-lead-s S] [--sbatch-arg ARG ...] [--dry-run]
                                              submit the unfinished runs as one Slurm job array
   sweep.sh status SWEEP_FILE                 one line per run
-  sweep.sh collect SWEEP_FILE [--out DIR]    per-seed table, summaries with 95 % bootstrap intervals, curves
+  sweep.sh collect SWEEP_FILE [--out DIR] [--policies DIR]
+                                             per-seed table, summaries with 95 % bootstrap intervals, curves,
+                                             episode figures; with --policies each run's policy as
+                                             DIR/<label>_s<seed>.lcp
   sweep.sh list SWEEP_FILE                   the runs the file expands to (id, config, --set overrides)
 The sweep file format: sweep/README.md.
 """
@@ -47,6 +50,7 @@ def parse_args(argv):
     col = sub.add_parser("collect", help="tables and curves from the evaluated runs")
     col.add_argument("sweep_file")
     col.add_argument("--out", help="output folder (default: <sweep folder>/collected)")
+    col.add_argument("--policies", help="also copy each evaluated run's policy here as <label>_s<seed>.lcp")
     task = sub.add_parser("task", help="(internal) one run to its end: train or resume, then evaluate")
     task.add_argument("sweep_file")
     task.add_argument("run_id")
@@ -73,7 +77,7 @@ def main(argv=None):
         if args.command == "collect":
             import collect
             out = args.out or os.path.join(sweep.out_dir, "collected")
-            written = collect.collect(sweep.out_dir, out)
+            written = collect.collect(sweep.out_dir, out, policies_dir=args.policies)
             for path in written:
                 print(path)
             return 0

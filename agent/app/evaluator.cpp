@@ -263,8 +263,9 @@ class Evaluator {
     StepResult obs = *first;
     EvalAccumulator episode(density, controller.label);  // this episode alone
     episode.begin_episode(obs);
-    const bool keep_trace = j < config_.eval.trace_episodes;
-    if (keep_trace) out.traces[j].push_back(step_csv_row(static_cast<int>(j), params.seed, Action{}, obs));
+    // The trace is kept for the first eval.trace_episodes episodes and, with eval.trace_collisions, for every
+    // episode that ends in a collision (known only at its end, so every episode's rows are held until then).
+    std::vector<std::string> trace{step_csv_row(static_cast<int>(j), params.seed, Action{}, obs)};
     double cost = 0.0;
     while (true) {
       Action action;
@@ -277,9 +278,11 @@ class Evaluator {
       const StepResult r = link.client().step(action);
       episode.add_step(r);
       cost += r.cost;
-      if (keep_trace) out.traces[j].push_back(step_csv_row(static_cast<int>(j), params.seed, action, r));
+      trace.push_back(step_csv_row(static_cast<int>(j), params.seed, action, r));
       if (r.terminated || r.truncated) {
         const EvalRow e = episode.row();
+        if (j < config_.eval.trace_episodes || (config_.eval.trace_collisions && e.collision_rate > 0))
+          out.traces[j] = std::move(trace);
         out.episode_rows[j] = {csv_number(density), controller.label, std::to_string(j), std::to_string(params.seed),
                                std::to_string(e.steps), csv_number(e.avg_reward * static_cast<double>(e.steps)),
                                csv_number(cost), b01(e.collision_rate > 0), b01(r.truncated),

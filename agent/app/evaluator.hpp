@@ -26,7 +26,7 @@ struct EvalOptions {
 // The columns of eval.csv, in order.
 extern const std::vector<std::string> kEvalColumns;
 
-// Runs the evaluation (config.eval: episodes, densities, seed_base, trace_episodes; config.env: density
+// Runs the evaluation (config.eval: episodes, densities, seed_base, trace_episodes, trace_collisions; config.env: density
 // unit and time limit). Returns 0, 130 when interrupted, 1 on a failure (message printed).
 int evaluate(const TrainConfig& config, const EvalOptions& options);
 

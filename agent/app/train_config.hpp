@@ -51,6 +51,7 @@ struct EvalSettings {
   std::vector<double> densities{10.0, 15.0, 18.0};  // densities to evaluate, veh/km
   std::uint64_t seed_base = 1000000000000ULL;     // evaluation episode j uses seed seed_base + j
   std::int64_t trace_episodes = 20;               // per-step traces kept for the first this many episodes
+  bool trace_collisions = true;                   // also keep the trace of every episode that ends in a collision
   double jerk_weight = 0.005;                     // r_jerk weight of the reported reward, for every controller,
                                                   // per m/s^2 (0.005: the paper's reward, whatever training used)
   bool lane_change_shield = false;                // also shield policies trained without the shield (a study,

@@ -10,3 +10,6 @@ set_tests_properties(train_survives_faults PROPERTIES LABELS "sumo;fault" TIMEOU
 # The longitudinal shield, the actuator lag and the collision cost through training and evaluation (label sumo).
 add_test(NAME longitudinal_shield COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/longitudinal_shield.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(longitudinal_shield PROPERTIES LABELS "sumo;pipeline" TIMEOUT 400)
+# Evaluation traces of every episode that ends in a collision, beyond the first eval.trace_episodes (label sumo).
+add_test(NAME eval_collision_traces COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_collision_traces.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(eval_collision_traces PROPERTIES LABELS "sumo;pipeline" TIMEOUT 400)

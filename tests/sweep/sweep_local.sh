@@ -64,7 +64,13 @@ grep -q "5 done already, 0 to run" "$tmp/run3.log" || { cat "$tmp/run3.log" >&2;
 [ "$(cat "$out"/runs/*/state.json | md5sum)" = "$before" ] || fail "a run of a finished sweep changed run states"
 sweep status "$file" >/dev/null || fail "status of a finished sweep exits non-zero"
 
-# 4. collect
-sweep collect "$file" >"$tmp/collect.log" 2>&1 || { cat "$tmp/collect.log" >&2; fail "collect failed"; }
+# 4. collect, with each run's policy copied out under its label and seed
+sweep collect "$file" --policies "$tmp/policies" >"$tmp/collect.log" 2>&1 \
+  || { cat "$tmp/collect.log" >&2; fail "collect failed"; }
 check_collected "$out"
+[ "$(ls "$tmp/policies" | tr '\n' ' ')" = "pasac_pidlag_s1.lcp pasac_pidlag_s2.lcp pasac_s1.lcp pasac_s2.lcp " ] \
+  || fail "collect --policies wrote: $(ls "$tmp/policies" | tr '\n' ' ')"
+for r in pasac_s1 pasac_s2 pasac_pidlag_s1 pasac_pidlag_s2; do
+  cmp -s "$out/runs/$r/train/policy.lcp" "$tmp/policies/$r.lcp" || fail "$tmp/policies/$r.lcp is not $r's policy"
+done
 echo "PASS: interrupted sweep resumed and finished; collect wrote $(ls "$out/collected" | tr '\n' ' ')"

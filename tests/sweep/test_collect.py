@@ -17,6 +17,7 @@ import unittest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "sweep"))
 import collect  # noqa: E402
+import episode_figures  # noqa: E402
 import plot_seed_curves  # noqa: E402
 
 EVAL_HEADER = "density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes"
@@ -429,6 +430,127 @@ class CurvesTest(TempDirTest):
         self.assertNotIn("`sumo`: no training curve", md)
 
 
+TRACE_HEADER = "episode,seed,step,sim_time_s,v_ego,a_ego,d_F0,lane_change_executed,collided"
+
+
+def write_trace(run_dir, label, density, episodes):
+    """eval/traces/<label>_d<density>.csv and eval/eval_episodes.csv rows for {episode: (steps, lane change
+    step or None, collides)}: a 0.1 s step, the collision (if any) on the last step."""
+    traces = os.path.join(run_dir, "eval", "traces")
+    os.makedirs(traces, exist_ok=True)
+    with open(os.path.join(traces, f"{label}_d{density}.csv"), "w") as f:
+        f.write(TRACE_HEADER + "\n")
+        for ep, (steps, change_at, collides) in sorted(episodes.items()):
+            for k in range(steps + 1):
+                crash = int(collides and k == steps)
+                f.write(f"{ep},{1000 + ep},{k},{0.1 * (k + 1):.1f},14,0.1,{40 - 0.1 * k},{int(k == change_at)},"
+                        f"{crash}\n")
+    path = os.path.join(run_dir, "eval", "eval_episodes.csv")
+    new = not os.path.exists(path)
+    with open(path, "a") as f:
+        if new:
+            f.write("density,controller,episode,seed,steps,return,cost,collided,truncated,lane_changes,"
+                    "avg_speed_mps,avg_jerk_mps3\n")
+        for ep, (steps, change_at, collides) in sorted(episodes.items()):
+            f.write(f"{density},{label},{ep},{1000 + ep},{steps},0,0,{int(collides)},{int(not collides)},"
+                    f"{int(change_at is not None)},14,0.3\n")
+
+
+class EpisodeFiguresTest(TempDirTest):
+    def test_pick_kinds_and_the_lane_change_window(self):
+        import plot_episode
+        run_dir = os.path.join(self.tmp, "r")
+        # episode 0: no event; 1: lane change at 3 s then a collision at 8.1 s (5.1 s later: following);
+        # 2: lane change at 6 s, collision at 8.1 s; 3: lane change, no collision.
+        write_trace(run_dir, "x", 15, {0: (80, None, False), 1: (80, 29, True), 2: (80, 59, True),
+                                       3: (80, 10, False)})
+        episodes = plot_episode.read_episodes(os.path.join(run_dir, "eval", "traces", "x_d15.csv"))
+        self.assertEqual(plot_episode.pick_episode(episodes, "lane_change"), 1)
+        self.assertEqual(plot_episode.pick_episode(episodes, "collision"), 1)
+        self.assertEqual(plot_episode.pick_episode(episodes, "collision_following", 5.0), 1)
+        self.assertEqual(plot_episode.pick_episode(episodes, "collision_after_lane_change", 5.0), 2)
+        self.assertEqual(plot_episode.pick_episode(episodes, "collision_after_lane_change", 5.2), 1)
+        self.assertIsNone(plot_episode.pick_episode({0: episodes[0], 3: episodes[3]}, "collision"))
+
+    def test_first_seed_training_density_first_and_only_collided_traces_read(self):
+        self.standard_sweep()
+        runs = {r.run_id: r for r in collect.read_runs(self.sweep)[0]}
+        s1, s10 = (os.path.join(self.sweep, "runs", f"a_pasac_s{k}") for k in (1, 10))
+        write_trace(s10, "a_pasac", 10, {0: (50, 20, False), 7: (60, None, True)})
+        write_trace(s1, "a_pasac", 10, {0: (50, 20, False)})
+        write_trace(s1, "a_pasac", 15, {0: (50, None, False), 5: (40, 38, True)})
+        write_trace(s1, "a_pasac", 18, {0: (50, None, False)})
+        with open(os.path.join(s1, "eval", "traces", "a_pasac_d18.csv"), "a") as f:
+            f.write("9,1009,0,0.1,14,0,40,0,1\n")  # a collision eval_episodes.csv does not list: not read
+        ordered = [runs["a_pasac_s10"], runs["a_pasac_s1"], runs["a_pasac_s2"]]
+        ordered.sort(key=lambda r: r.seed)
+        run, density, ep, _ = episode_figures.find_episode(ordered, "lane_change")
+        self.assertEqual((run.seed, density, ep), (1, "15", 5))  # 15 veh/km before 10, where episode 0 has one
+        run, density, ep, _ = episode_figures.find_episode(ordered, "collision_after_lane_change")
+        self.assertEqual((run.seed, density, ep), (1, "15", 5))
+        run, density, ep, _ = episode_figures.find_episode(ordered, "collision_following")
+        self.assertEqual((run.seed, density, ep), (10, "10", 7))
+
+    def test_collect_draws_the_figures_and_names_the_missing_ones(self):
+        self.standard_sweep()
+        write_trace(os.path.join(self.sweep, "runs", "a_pasac_s1"), "a_pasac", 15,
+                    {0: (50, 20, False), 3: (40, None, True)})
+        written, _ = quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
+        episodes = os.path.join(self.tmp, "out", "episodes")
+        self.assertEqual(sorted(os.listdir(episodes)), ["a_pasac_collision_following.png", "a_pasac_lane_change.png"])
+        for name in os.listdir(episodes):
+            self.assertIn(os.path.join(episodes, name), written)
+            self.assertGreater(os.path.getsize(os.path.join(episodes, name)), 20_000)
+        md = read_text(os.path.join(self.tmp, "out", "summary.md"))
+        self.assertIn("`a_pasac`: no figure of a collision after a lane change", md)
+        self.assertIn("`b_pidlag`: no figure of a lane change", md)
+
+
+class PoliciesTest(TempDirTest):
+    def write_policies(self):
+        """A policy.lcp with distinct bytes in every policy run's train/; returns {run_id: bytes}."""
+        data = {}
+        for name in sorted(os.listdir(os.path.join(self.sweep, "runs"))):
+            train = os.path.join(self.sweep, "runs", name, "train")
+            if os.path.isdir(train):
+                data[name] = collect.POLICY_MAGIC + name.encode() * 50
+                with open(os.path.join(train, "policy.lcp"), "wb") as f:
+                    f.write(data[name])
+        return data
+
+    def test_evaluated_runs_policies_are_copied_by_label_and_seed(self):
+        self.standard_sweep()
+        data = self.write_policies()
+        policies = os.path.join(self.tmp, "policies")
+        written, _ = quiet_collect(self.sweep, os.path.join(self.tmp, "out"), policies_dir=policies)
+        expected = {f"{label}_s{seed}.lcp": f"{label}_s{seed}" for label in ("a_pasac", "b_pidlag")
+                    for seed in (1, 2, 10) if (label, seed) != ("b_pidlag", 2)}  # b_pidlag_s2 is not evaluated
+        self.assertEqual(sorted(os.listdir(policies)), sorted(expected))
+        for name, run_id in expected.items():
+            self.assertIn(os.path.join(policies, name), written)
+            with open(os.path.join(policies, name), "rb") as f:
+                self.assertEqual(f.read(), data[run_id])
+        again, _ = quiet_collect(self.sweep, os.path.join(self.tmp, "out"), policies_dir=policies)
+        self.assertFalse([p for p in again if p.startswith(policies)])  # unchanged files are not rewritten
+
+    def test_a_foreign_or_missing_policy_is_named_and_nothing_is_half_written(self):
+        self.standard_sweep()
+        self.write_policies()
+        bad = os.path.join(self.sweep, "runs", "b_pidlag_s10", "train", "policy.lcp")
+        with open(bad, "wb") as f:
+            f.write(b"LCCHECKP" + b"x" * 100)
+        policies = os.path.join(self.tmp, "policies")
+        with self.assertRaises(collect.CollectError) as e:
+            quiet_collect(self.sweep, os.path.join(self.tmp, "out"), policies_dir=policies)
+        self.assertIn(bad, str(e.exception))
+        self.assertIn("not an exported policy", str(e.exception))
+        os.remove(bad)
+        with self.assertRaises(collect.CollectError) as e:
+            quiet_collect(self.sweep, os.path.join(self.tmp, "out"), policies_dir=policies)
+        self.assertIn("cannot read the run's policy", str(e.exception))
+        self.assertFalse([n for n in os.listdir(policies) if n.endswith(".tmp")])
+
+
 class CommittedResultsTest(TempDirTest):
     """The committed runs and evaluation (results/) in a sweep layout: one seed each."""
 
@@ -454,7 +576,9 @@ class CommittedResultsTest(TempDirTest):
         for s in summary:  # one seed: mean and interval are the value itself
             self.assertEqual(s["avg_reward_lo"], s["avg_reward_hi"])
             self.assertEqual(s["avg_reward_mean"], s["avg_reward_lo"])
-        self.assertGreater(os.path.getsize(written[-1]), 50_000)
+        png = os.path.join(self.tmp, "out", "training_curves.png")
+        self.assertIn(png, written)
+        self.assertGreater(os.path.getsize(png), 50_000)
 
 
 if __name__ == "__main__":

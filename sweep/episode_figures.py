@@ -1,0 +1,135 @@
+#!/usr/bin/python3
+"""The paper's single-episode figures from a sweep's evaluation traces, one set per controller label:
+
+  <label>_lane_change.png                  an episode with a lane change (the paper's figure 3): the lowest seed,
+                                           at the training density 15 veh/km when it has one
+  <label>_collision_after_lane_change.png  a collision within 5 s of a lane change (figure 5)
+  <label>_collision_following.png          a collision with no lane change in the 5 s before it (figure 7)
+
+Each is the first such episode over the label's seeds (ascending), then densities (15 veh/km first, then
+ascending), then episodes. A run's traces (eval/traces/<label>_d<density>.csv) hold its first
+eval.trace_episodes episodes and every episode that ended in a collision; eval/eval_episodes.csv says which
+episodes collided, so only the traces that hold a collision are read for the collision figures.
+
+usage: /usr/bin/python3 sweep/episode_figures.py SWEEP_DIR --out DIR [--controllers a,b,c]
+"""
+import argparse
+import csv
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "plots"))
+import plot_episode  # noqa: E402
+
+TRAINING_DENSITY = "15"  # veh/km: searched first
+FIGURES = [("lane_change", "a lane change"),
+           ("collision_after_lane_change", "a collision after a lane change"),
+           ("collision_following", "a collision while car following")]  # (plot_episode pick, what it shows)
+WINDOW_S = 5.0  # a collision this soon after a lane change is one after a lane change, s
+
+
+def density_order(densities):
+    """The densities (text) in search order: the training density first, then ascending."""
+    return sorted(densities, key=lambda d: (d != TRAINING_DENSITY, float(d)))
+
+
+def collided_by_density(run):
+    """{density text: set of collided episode numbers} from a run's eval/eval_episodes.csv ({} without it)."""
+    path = os.path.join(run.path, "eval", "eval_episodes.csv")
+    if not os.path.exists(path):
+        return {}
+    out = {}
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            try:
+                density = format(float(r["density"]), "g")
+                if r["collided"].strip() == "1":
+                    out.setdefault(density, set()).add(int(r["episode"]))
+            except (KeyError, TypeError, ValueError) as e:
+                raise ValueError(f"{path}: bad row {r}: {e}") from None
+    return out
+
+
+def traces_of(run):
+    """{density text: trace path} of a run's evaluation."""
+    folder = os.path.join(run.path, "eval", "traces")
+    prefix = f"{run.label}_d"
+    out = {}
+    if os.path.isdir(folder):
+        for name in os.listdir(folder):
+            if name.startswith(prefix) and name.endswith(".csv"):
+                try:
+                    out[format(float(name[len(prefix):-4]), "g")] = os.path.join(folder, name)
+                except ValueError:
+                    continue
+    return out
+
+
+def find_episode(runs, pick):
+    """(run, density, episode number, its steps) of the first episode of a kind over runs, or None."""
+    for run in runs:
+        traces = traces_of(run)
+        collided = collided_by_density(run) if pick != "lane_change" else None
+        for density in density_order(traces):
+            if collided is not None and not collided.get(density):
+                continue  # no collision at this density: its trace need not be read
+            episodes = plot_episode.read_episodes(traces[density])
+            ep = plot_episode.pick_episode(episodes, pick, WINDOW_S)
+            if ep is not None:
+                return run, density, ep, episodes[ep]
+    return None
+
+
+def draw_all(runs, out_dir, controllers=None):
+    """Draws every figure that the evaluated runs have an episode for; returns (written paths, notes on the
+    figures left out). runs: collect.Run objects whose evaluation is done."""
+    by_label = {}
+    for run in runs:
+        by_label.setdefault(run.label, []).append(run)
+    written, notes = [], []
+    for label in sorted(by_label):
+        if controllers and label not in controllers:
+            continue
+        label_runs = sorted(by_label[label], key=lambda r: (r.seed is not None, r.seed or 0))
+        for pick, title in FIGURES:
+            found = find_episode(label_runs, pick)
+            if found is None:
+                notes.append(f"`{label}`: no figure of {title}: no such episode in its traces")
+                continue
+            run, density, ep, steps = found
+            seed = "SUMO's driver" if run.seed is None else f"seed {run.seed}"
+            env_seed = steps[0].get("seed", "")
+            path = os.path.join(out_dir, f"{label}_{pick}.png")
+            plot_episode.draw(steps, f"{label}, {seed}, {density} veh/km, evaluation episode {ep} "
+                                     f"(env seed {env_seed}): {title}\n(dashed: lane change; cross: collision)", path)
+            written.append(path)
+    return written, notes
+
+
+def main(argv=None):
+    """Command line: episode_figures.py SWEEP_DIR --out DIR [--controllers a,b]."""
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("sweep_dir", help="the sweep folder (holds runs/<run_id>/)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--controllers", help="comma-separated labels (default: all)")
+    a = p.parse_args(argv)
+    sys.path.insert(0, HERE)
+    import collect
+    try:
+        _, runs, skipped = collect.gather(a.sweep_dir)
+    except collect.CollectError as e:
+        print(f"episode_figures: error: {e}", file=sys.stderr)
+        return 1
+    left_out = {run_id for run_id, _ in skipped}
+    controllers = [c for c in a.controllers.split(",") if c] if a.controllers else None
+    written, notes = draw_all([r for r in runs if r.run_id not in left_out], a.out, controllers)
+    for path in written:
+        print(f"wrote {path}")
+    for n in notes:
+        print(n)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,3 @@
+# plots/ scripts on tiny traces written by the tests (label python). No SUMO needed.
+add_test(NAME plots_trace_breakdown COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_trace_breakdown.py)
+set_tests_properties(plots_trace_breakdown PROPERTIES LABELS "python" TIMEOUT 120)

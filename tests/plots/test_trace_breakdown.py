@@ -1,0 +1,61 @@
+"""plots/trace_breakdown.py on a tiny trace written here: --first N breaks down episodes 0..N-1 alone, while
+--collisions still describes every collided episode."""
+import contextlib
+import io
+import os
+import sys
+import tempfile
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "plots"))
+import trace_breakdown  # noqa: E402
+
+# The columns of an evaluation trace (agent eval's traces/<controller>_d<density>.csv).
+HEADER = ("episode,seed,step,sim_time_s,v_F1,d_F1,v_R1,d_R1,v_F0,d_F0,v_R0,d_R0,v_ego,a_ego,accel_commanded_mps2,"
+          "lane_change_commanded,lane_change_used,accel_executed_mps2,lane_change_executed,r_lc,r_spd,r_dis,"
+          "r_collision,r_jerk,reward,cost,ttc_leader_s,ttc_follower_s,collided,terminated,truncated,lane_change_allowed,"
+          "ego_lane,ego_pos_m,ego_speed_mps").split(",")
+
+
+def rows(episode, accels, collides):
+    """Trace rows of one episode whose executed accelerations are accels (the reset row first, a = 0)."""
+    out = []
+    for k, a in enumerate([0.0] + accels):
+        r = dict.fromkeys(HEADER, "0")
+        r.update(episode=episode, seed=1000 + episode, step=k, sim_time_s=0.1 * (k + 1), v_ego=14, ego_speed_mps=14, ego_pos_m=1.4 * k, a_ego=a,
+                 accel_executed_mps2=a, accel_commanded_mps2=a, d_F0=40 - 0.1 * k, d_F1=60, d_R0=50, d_R1=70,
+                 v_F0=14, v_F1=14, v_R0=14, v_R1=14, ttc_leader_s="inf", ttc_follower_s="inf",
+                 collided=int(collides and k == len(accels)), terminated=int(collides and k == len(accels)))
+        out.append(",".join(str(r[c]) for c in HEADER))
+    return out
+
+
+class FirstEpisodesTest(unittest.TestCase):
+    def test_first_leaves_out_later_collided_episodes(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "x_d15.csv")
+            smooth = [0.1] * 30  # one step of 0.1 m/s^2, then none: a small jerk
+            jumpy = [2.0 if k % 2 else -2.0 for k in range(30)]  # 4 m/s^2 steps: a large jerk
+            with open(path, "w") as f:
+                f.write(",".join(HEADER) + "\n")
+                f.write("\n".join(rows(0, smooth, False) + rows(25, jumpy, True)) + "\n")
+            def run(*args):
+                out = io.StringIO()
+                with contextlib.redirect_stdout(out):
+                    trace_breakdown.main([path, *args])
+                return out.getvalue()
+            everything, first = run("--collisions"), run("--collisions", "--first", "20")
+            self.assertIn("2 episodes, 60 steps", everything)
+            self.assertIn("1 episodes, 30 steps", first)
+            jerk = lambda text: float(text.split("avg jerk ")[1].split()[0])
+            self.assertAlmostEqual(jerk(first), 0.1 / 30 / 0.1, places=3)
+            self.assertGreater(jerk(everything), 10 * jerk(first))
+            self.assertIn("x_d15: episode 25 (seed 1025), collision at t = 3.1 s", first)  # --collisions: all
+            with self.assertRaises(SystemExit):
+                with contextlib.redirect_stderr(io.StringIO()):
+                    trace_breakdown.main([path, "--first", "0"])
+
+
+if __name__ == "__main__":
+    unittest.main()
