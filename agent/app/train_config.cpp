@@ -145,6 +145,15 @@ const std::vector<Field>& fields() {
     f.push_back(boolean("agent", "longitudinal_shield", "cap the acceleration so that the ego's speed stays under v_F0 + sqrt(2 brake (d_F0 - gap)), the speed from which braking at longitudinal_shield_brake_mps2 matches the leader's speed longitudinal_shield_gap_m behind it (after env.accel_lag_alpha's lag); in training and evaluation, kept with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.agent.longitudinal_shield.enabled; }));
     f.push_back(number("agent", "longitudinal_shield_gap_m", "longitudinal shield: bumper gap to the leader once its speed is matched, m >= 0 (2)", [](TrainConfig& c) -> double& { return c.agent.longitudinal_shield.min_gap_m; }));
     f.push_back(number("agent", "longitudinal_shield_brake_mps2", "longitudinal shield: the constant braking its speed bound plans with, m/s^2 > 0 (0.5)", [](TrainConfig& c) -> double& { return c.agent.longitudinal_shield.brake_mps2; }));
+    f.push_back({"agent", "longitudinal_shield_replay", "longitudinal shield, training: the acceleration the replay stores for a step the shield capped: \"executed\" (the capped command) or \"proposed\" (the policy's own, as if the shield were part of the environment, so the critics learn what proposing it leads to) (\"executed\")",
+                 [](TrainConfig& c, const toml::value& v) {
+                   const std::string s = as_string(v);
+                   if (s != "executed" && s != "proposed")
+                     throw std::invalid_argument("expected \"executed\" or \"proposed\", got \"" + s + "\"");
+                   c.train.shield_replay = s;
+                 },
+                 [](const TrainConfig& c) { return quoted(c.train.shield_replay); }});
+    f.push_back(number("agent", "longitudinal_shield_penalty", "longitudinal shield, training: the training reward loses this x (proposed - capped command) on a step the shield capped, per m/s^2, a finite number >= 0; needs longitudinal_shield_replay = \"proposed\" (0)", [](TrainConfig& c) -> double& { return c.train.shield_penalty; }));
     f.push_back(integer("agent", "jc_window_episodes", "Jc = mean cost of this many last finished episodes (10)", [](TrainConfig& c) -> int& { return c.agent.jc_window_episodes; }));
     f.push_back(number("pid", "kp", "proportional gain (2e-6)", [](TrainConfig& c) -> double& { return c.agent.pid.kp; }));
     f.push_back(number("pid", "ki", "integral gain (2e-7)", [](TrainConfig& c) -> double& { return c.agent.pid.ki; }));
@@ -325,6 +334,11 @@ void validate(const TrainConfig& c) {
           "eval.jerk_weight must be a finite number >= 0, got " + fmt_double(c.eval.jerk_weight));
   require(std::isfinite(c.env.jerk_weight) && c.env.jerk_weight >= 0,
           "env.jerk_weight must be a finite number >= 0, got " + fmt_double(c.env.jerk_weight));
+  require(std::isfinite(c.train.shield_penalty) && c.train.shield_penalty >= 0,
+          "agent.longitudinal_shield_penalty must be a finite number >= 0, got " + fmt_double(c.train.shield_penalty));
+  require(c.train.shield_penalty == 0 || c.train.shield_replay == "proposed",
+          "agent.longitudinal_shield_penalty > 0 needs agent.longitudinal_shield_replay = \"proposed\" (the penalty "
+          "is a function of the proposed acceleration, which the replay must then store)");
   require(c.train.total_steps > 0, "train.total_steps must be > 0");
   require(std::isfinite(c.train.updates_per_step) && c.train.updates_per_step >= 0 && c.train.updates_per_step <= 16,
           "train.updates_per_step must be in [0, 16]");

@@ -33,6 +33,12 @@ struct TrainSettings {
   std::int64_t checkpoint_every_steps = 50000;  // a checkpoint every this many steps (0: only at the end)
   bool checkpoint_buffer = true;          // checkpoints hold the replay buffer too (resume exactly; <= 96 MB)
   bool overlap = true;                    // step the environment while the gradient step runs (2 threads)
+  // How training learns from the longitudinal shield's caps (keys agent.longitudinal_shield_replay and
+  // agent.longitudinal_shield_penalty; training only, so neither checkpoints nor policies carry them).
+  std::string shield_replay = "executed";  // acceleration stored for a capped step: "executed" (the capped
+                                           // command) or "proposed" (the policy's, the shield part of the env)
+  double shield_penalty = 0.0;            // training reward minus this x (proposed - capped command) on a
+                                          // capped step, per m/s^2 >= 0 (needs shield_replay "proposed")
 };
 
 // How the trainer and the evaluator treat their bridges' failures.

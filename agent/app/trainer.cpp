@@ -305,10 +305,10 @@ class Trainer {
         continue;
       }
       Worker& w = *worker;
-      const agent::HybridAction action = choose_action(w.obs);
+      const TakenAction action = choose_action(w.obs);
       StepResult next;
       try {
-        next = w.link.client().step({action.accel_mps2, action.lane_change});
+        next = w.link.client().step({action.executed.accel_mps2, action.executed.lane_change});
       } catch (const EnvError& e) {
         if (!is_bridge_failure(e)) throw;
         interrupt_episode(w, e.what());
@@ -332,13 +332,20 @@ class Trainer {
   // lane_change_allowed with the lane-change shield applied (when configured): the mask of acting and targets.
   bool allowed_at(const StepResult& obs) const { return shielded_lane_change_allowed(obs, config_.agent.lane_change_shield); }
 
-  // The action taken from obs: the policy's (or a random one before learning starts), its acceleration through
-  // the longitudinal shield when configured. The replay stores it as taken.
-  agent::HybridAction choose_action(const StepResult& obs) {
-    agent::HybridAction a = unshielded_action(obs);
-    a.accel_mps2 = shielded_accel_mps2(obs.state, a.accel_mps2, config_.agent.longitudinal_shield,
-                                       config_.agent.accel_lag_alpha);
-    return a;
+  // An action as proposed (by the policy, or at random before learning starts) and as executed: its
+  // acceleration through the longitudinal shield when configured.
+  struct TakenAction {
+    agent::HybridAction executed;     // sent to the bridge
+    double proposed_accel_mps2 = 0;   // the acceleration before the shield, m/s^2
+  };
+
+  TakenAction choose_action(const StepResult& obs) {
+    TakenAction t;
+    t.executed = unshielded_action(obs);
+    t.proposed_accel_mps2 = t.executed.accel_mps2;
+    t.executed.accel_mps2 = shielded_accel_mps2(obs.state, t.proposed_accel_mps2, config_.agent.longitudinal_shield,
+                                                config_.agent.accel_lag_alpha);
+    return t;
   }
 
   agent::HybridAction unshielded_action(const StepResult& obs) {
@@ -355,14 +362,20 @@ class Trainer {
     return acting_policy_.act(obs.state, allowed, false, act_rng_, steps_to_decision(obs));
   }
 
-  void record_step(Worker& w, const agent::HybridAction& action, const StepResult& next) {
+  // Queues the transition for the learner and accounts the episode. A step the longitudinal shield capped
+  // stores the executed or the proposed acceleration (agent.longitudinal_shield_replay) and loses
+  // agent.longitudinal_shield_penalty per m/s^2 of the cut.
+  void record_step(Worker& w, const TakenAction& action, const StepResult& next) {
     PendingTransition t;
     t.state = w.obs.state;
     t.next_state = next.state;
-    t.accel_mps2 = std::clamp(action.accel_mps2, kAccelMinMps2, kAccelMaxMps2);
+    const double executed_mps2 = std::clamp(action.executed.accel_mps2, kAccelMinMps2, kAccelMaxMps2);
+    const double proposed_mps2 = std::clamp(action.proposed_accel_mps2, kAccelMinMps2, kAccelMaxMps2);
+    t.accel_mps2 = config_.train.shield_replay == "proposed" ? proposed_mps2 : executed_mps2;
     const bool allowed = allowed_at(w.obs);
-    t.lane_change = allowed ? action.lane_change : 0;
+    t.lane_change = allowed ? action.executed.lane_change : 0;
     t.reward = training_reward_includes_collision(config_) ? next.reward : next.reward - next.terms.r_collision;
+    t.reward -= config_.train.shield_penalty * std::max(0.0, proposed_mps2 - executed_mps2);
     t.cost = next.cost + (next.collided ? config_.env.collision_cost : 0.0);
     t.terminated = next.terminated;
     t.allowed = allowed;

@@ -1,4 +1,5 @@
-// env.accel_lag_alpha, env.jerk_weight, env.collision_cost, the longitudinal shield and eval.jerk_weight: defaults
+// env.accel_lag_alpha, env.jerk_weight, env.collision_cost, the longitudinal shield (and how training learns
+// from it) and eval.jerk_weight: defaults
 // (the paper's behaviour), reading, writing and range checks.
 #include <gtest/gtest.h>
 
@@ -86,6 +87,14 @@ TEST(EnvOptionsConfig, OutOfRangeValuesAreRefusedNamingKeyRangeAndValue) {
       {"", {"agent.longitudinal_shield_brake_mps2=0"}, "longitudinal_shield_brake_mps2 must be finite and > 0"},
       {"", {"agent.longitudinal_shield_brake_mps2=inf"}, "longitudinal_shield_brake_mps2 must be finite and > 0"},
       {"[agent]\nlongitudinal_shield = 1\n", {}, "agent.longitudinal_shield: expected true or false"},
+      {"", {"agent.longitudinal_shield_replay=capped"},
+       "agent.longitudinal_shield_replay: expected \"executed\" or \"proposed\", got \"capped\""},
+      {"", {"agent.longitudinal_shield_replay=proposed", "agent.longitudinal_shield_penalty=-1"},
+       "agent.longitudinal_shield_penalty must be a finite number >= 0, got -1"},
+      {"", {"agent.longitudinal_shield_replay=proposed", "agent.longitudinal_shield_penalty=inf"},
+       "agent.longitudinal_shield_penalty must be a finite number >= 0, got inf"},
+      {"", {"agent.longitudinal_shield_penalty=1"},
+       "agent.longitudinal_shield_penalty > 0 needs agent.longitudinal_shield_replay = \"proposed\""},
   };
   for (const Case& c : cases) {
     const std::string m = load_error(c.text, c.overrides);
@@ -110,10 +119,13 @@ TEST(EnvOptionsConfig, ShieldCollisionCostAndEvaluationJerkWeightKeys) {
   EXPECT_EQ(d.env.collision_cost, 0.0);
   EXPECT_EQ(d.eval.jerk_weight, ResetParams{}.jerk_weight) << "the reported reward is the paper's by default";
   EXPECT_FALSE(d.eval.longitudinal_shield);
+  EXPECT_EQ(d.train.shield_replay, "executed");
+  EXPECT_EQ(d.train.shield_penalty, 0.0);
   TrainConfig c = d;
   apply_overrides(c, {"agent.longitudinal_shield=true", "agent.longitudinal_shield_gap_m=3",
                       "agent.longitudinal_shield_brake_mps2=1.5", "env.collision_cost=20", "eval.jerk_weight=0.05",
-                      "eval.longitudinal_shield=true"});
+                      "eval.longitudinal_shield=true", "agent.longitudinal_shield_replay=proposed",
+                      "agent.longitudinal_shield_penalty=0.5"});
   const std::string text = to_toml(c);
   const TrainConfig back = load_config(write_temp("lc_config_env_options.toml", text), {});
   EXPECT_TRUE(back.agent.longitudinal_shield.enabled);
@@ -122,6 +134,8 @@ TEST(EnvOptionsConfig, ShieldCollisionCostAndEvaluationJerkWeightKeys) {
   EXPECT_EQ(back.env.collision_cost, 20.0);
   EXPECT_EQ(back.eval.jerk_weight, 0.05);
   EXPECT_TRUE(back.eval.longitudinal_shield);
+  EXPECT_EQ(back.train.shield_replay, "proposed");
+  EXPECT_EQ(back.train.shield_penalty, 0.5);
   EXPECT_EQ(to_toml(back), text);
 }
 

@@ -5,7 +5,9 @@
 #  2. a tiny training run with the shield and a lag: its policy keeps both, and an evaluation with a config that
 #     does not name them still applies them: every executed acceleration is the lagged command (but at a standstill);
 #  3. a committed policy (trained without the shield) evaluated with eval.longitudinal_shield and a long kept gap:
-#     every command is at most the shield's cap from the state before it, and the cap binds.
+#     every command is at most the shield's cap from the state before it, and the cap binds;
+#  4. agent.longitudinal_shield_replay = "proposed" with agent.longitudinal_shield_penalty: the training return
+#     carries the penalty of the caps.
 # Usage: longitudinal_shield.sh BUILD_DIR
 set -euo pipefail
 build_dir="$1"
@@ -83,4 +85,22 @@ awk -F, '
   }
   END { printf "steps %d, capped %d, over the cap %d\n", steps, capped, over; exit (capped < 20 || over > 0) }' \
   "$tmp/eval_cap/traces/c_d18.csv" || fail "a command above the shield's cap, or a cap that never bound"
+# 4. Learning from the caps: with the proposed acceleration in the replay and a penalty per m/s^2 of cut,
+# random actions (learning never starts) behind a 150 m kept gap are cut often: with r_collision in both, the
+# training return of an episode is its return minus the penalties, never more.
+"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name penalty --total-steps 800 "${small[@]}" \
+  --set agent.learning_starts=2000 --set agent.longitudinal_shield=true --set agent.longitudinal_shield_gap_m=150 \
+  --set agent.longitudinal_shield_replay=proposed --set agent.longitudinal_shield_penalty=1 \
+  --set env.density_veh_per_km=30 --set env.reward_collision=include
+grep -q '^longitudinal_shield_replay = "proposed"$' "$tmp/runs/penalty/config.toml" \
+  || fail "config.toml does not hold agent.longitudinal_shield_replay"
+awk -F, '
+  NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+  {
+    ++episodes; cut = $col["return"] - $col["train_return"]
+    if (cut < -1e-6) bad = 1
+    if (cut > 1) ++penalised
+  }
+  END { printf "episodes %d, penalised %d\n", episodes, penalised; exit (bad || penalised == 0) }' \
+  "$tmp/runs/penalty/episodes.csv" || fail "no shield penalty in the training return, or a training return above the return"
 echo "longitudinal shield test passed"
