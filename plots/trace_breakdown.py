@@ -198,7 +198,7 @@ def breakdown(name, t):
                f"{100 * abs_da[cyc].sum() / tot:.1f} % of the jerk")
     out.append(f"- at the bounds: {100 * sat_lo.mean():.2f} % of steps at -9.8, {100 * sat_hi.mean():.2f} % at 5.0; "
                f"within 5 % of the range of a bound: {100 * near.mean():.2f} %")
-    out.append(f"- executed != command (speed at 0, or a driver that ignores it): {100 * clipped.mean():.1f} % of steps")
+    out.append(f"- executed != command (speed at 0, a driver that ignores it, or an actuator lag: then every step): {100 * clipped.mean():.1f} % of steps")
     out.append("- acceleration quantiles 1/5/25/50/75/95/99 %: " + " / ".join(f"{x:.2f}" for x in q) +
                f" m/s^2; mean |a| {np.abs(a).mean():.3f}, mean a {a.mean():.3f}")
     ep_jerk = np.array([abs_da[v["episode"] == e].mean() / STEP_S for e in eps])
