@@ -220,6 +220,12 @@ def gather(sweep_dir):
     return rows, runs, skipped
 
 
+def evaluated_runs(runs, skipped):
+    """The runs gather() did not leave out (skipped: its (run_id, reason) list)."""
+    left_out = {run_id for run_id, _ in skipped}
+    return [r for r in runs if r.run_id not in left_out]
+
+
 def row_order(row):
     """Sort key of a per-seed row: controller, seed (empty first, then numeric), density (numeric)."""
     seed = row["seed"]
@@ -457,8 +463,7 @@ def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_d
             written.append(png)
         else:
             notes.append("training curves not drawn: no run has a train/episodes.csv")
-    left_out = {run_id for run_id, _ in skipped}
-    evaluated = [r for r in runs if r.run_id not in left_out]
+    evaluated = evaluated_runs(runs, skipped)
     if plot_seed_curves is not None:
         import episode_figures
         try:

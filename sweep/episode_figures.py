@@ -121,9 +121,8 @@ def main(argv=None):
     except collect.CollectError as e:
         print(f"episode_figures: error: {e}", file=sys.stderr)
         return 1
-    left_out = {run_id for run_id, _ in skipped}
     controllers = [c for c in a.controllers.split(",") if c] if a.controllers else None
-    written, notes = draw_all([r for r in runs if r.run_id not in left_out], a.out, controllers)
+    written, notes = draw_all(collect.evaluated_runs(runs, skipped), a.out, controllers)
     for path in written:
         print(f"wrote {path}")
     for n in notes:
