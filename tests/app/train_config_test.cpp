@@ -50,12 +50,16 @@ TEST(TrainConfig, RecommendedConfigsChangeOnlyTheirNamedKeys) {
     TrainConfig c = load_config(std::string(LC_CONFIGS_DIR) + "/" + name + ".toml", {});
     EXPECT_EQ(agent::algorithm_name(c.agent.algorithm), algorithm) << name;
     EXPECT_TRUE(c.agent.longitudinal_shield.enabled) << name;
+    EXPECT_EQ(c.train.shield_replay, "proposed") << name;
+    EXPECT_EQ(c.train.shield_penalty, 0.1) << name;
     EXPECT_EQ(c.agent.ego_lane_change_mode, 512) << name;
     EXPECT_EQ(c.agent.accel_lag_alpha, 0.2) << name;
     EXPECT_EQ(c.env.jerk_weight, 0.05) << name;
     EXPECT_TRUE(training_reward_includes_collision(c)) << name;
     // With those keys back at their defaults, the rest is the paper's configuration.
     c.agent.longitudinal_shield.enabled = false;
+    c.train.shield_replay = "executed";
+    c.train.shield_penalty = 0.0;
     c.agent.ego_lane_change_mode = 0;
     c.agent.accel_lag_alpha = 1.0;
     c.env.jerk_weight = 0.005;
