@@ -29,8 +29,10 @@ std::vector<BridgeAddress> parse_bridges(const std::vector<std::string>& texts) 
 }  // namespace
 
 int main(int argc, char** argv) {
-  // AVX-512 GEMM kernels where OpenBLAS would pick AVX2 ones (blas_kernel.hpp): before any output.
-  lc::agent::reexec_with_preferred_blas_core(argv);
+  // Faster GEMM kernels than OpenBLAS's own pick (blas_kernel.hpp), before any output; probed for the long
+  // runs of `train` (and for `kernels`, which says what train would run).
+  const std::string command = argc > 1 ? argv[1] : "";
+  lc::agent::reexec_with_preferred_blas_core(argv, command == "train" || command == "kernels");
   CLI::App app{"agent: PASAC / PASAC-PIDLag for safe lane changes, over traci_bridge"};
   app.require_subcommand(1);
 

@@ -5,7 +5,10 @@
 //
 // LC_BLAS_CORE selects: "auto" (default) switches AVX2 kernels to SkylakeX when the CPU has AVX-512
 // F/CD/BW/DQ/VL; "keep" leaves OpenBLAS as the environment set it; any other value is passed on as
-// OPENBLAS_CORETYPE.
+// OPENBLAS_CORETYPE. Without AVX-512, "auto" in `agent train` and `agent kernels` times the networks' GEMMs
+// on the AVX2 kernels and on two others that run on every AVX2 CPU (Excavator, Sandybridge), each in a child
+// process, and takes the fastest when it is at least 1.2x the machine's: on an AMD EPYC with Zen 1 cores,
+// Debian's Zen/Haswell sgemm ran the networks' shapes 2.7x slower than its Excavator one (bench/README.md).
 #pragma once
 
 #include <string>
@@ -15,8 +18,13 @@ namespace lc::agent {
 // Name of the kernel set OpenBLAS is running (e.g. "Haswell", "SkylakeX").
 std::string blas_core_name();
 
-// The OPENBLAS_CORETYPE this process should run with per LC_BLAS_CORE, or "" to keep the running kernels.
-std::string preferred_blas_core();
+// The OPENBLAS_CORETYPE this process should run with per LC_BLAS_CORE, or "" to keep the running kernels;
+// probe allows timing other kernels in child processes (LC_BLAS_CORE=auto without AVX-512).
+std::string preferred_blas_core(bool probe = false);
+
+// Single-precision GEMM rate of the running kernels on the networks' shapes (256 x 256 x 256, each of the
+// learner's transposes), GFLOP/s, timed for about 0.1 s on one thread.
+double blas_gemm_gflops();
 
 // One line saying which kernels run and why, and which instruction set the other loops use (for logs).
 std::string blas_core_description();
@@ -25,7 +33,9 @@ std::string blas_core_description();
 // that is set (LC_BLAS_REEXEC=1 marks the second run). The second run checks the kernels against plain
 // loops (blas_check.hpp); on a mismatch it re-executes once more with the machine's OPENBLAS_CORETYPE
 // (LC_BLAS_REEXEC=2) and says so on stderr and in blas_core_description(). If exec fails the program
-// carries on with the kernels already loaded. Call first in main(), before any output.
-void reexec_with_preferred_blas_core(char** argv);
+// carries on with the kernels already loaded. With probe, times other kernels where LC_BLAS_CORE=auto does
+// (about 0.5 s; for long runs); a probing child (LC_BLAS_PROBE=1) prints "<core> <GFLOP/s>" and exits here.
+// Call first in main(), before any output.
+void reexec_with_preferred_blas_core(char** argv, bool probe);
 
 }  // namespace lc::agent

@@ -236,7 +236,7 @@ void run(const PasacConfig& config, int transitions, int warmup, const std::stri
 }  // namespace
 
 int main(int argc, char** argv) {
-  lc::agent::reexec_with_preferred_blas_core(argv);  // the kernels the agent program uses (LC_BLAS_CORE=keep: the machine's)
+  lc::agent::reexec_with_preferred_blas_core(argv, false);  // the kernels the agent program uses (LC_BLAS_CORE=keep: the machine's)
   CLI::App app{"Writes one PasacAgent::update() (weights, batch, noise, losses, gradients) for an independent check"};
   std::string out_dir, algorithm = "pasac_pidlag", pid_form = "positional";
   PasacConfig config;

@@ -40,7 +40,7 @@ double cpu_seconds() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  lc::agent::reexec_with_preferred_blas_core(argv);  // the kernels the agent program uses
+  lc::agent::reexec_with_preferred_blas_core(argv, true);  // the kernels `agent train` uses
   int updates = 300, batch = 256, hidden = 256, capacity = 1000000;
   bool fill_buffer = false;
   for (int i = 1; i < argc; ++i) {

@@ -22,4 +22,19 @@ echo "failed:   $failed"
 grep -q "^OpenBLAS kernels $machine_core " <<<"$failed" || fail "after a failed check the agent did not go back to $machine_core"
 grep -q "FAILED the check against plain loops" <<<"$failed" || fail "the description does not say the check failed"
 grep -q "warning: OpenBLAS $other kernels FAILED" <<<"$warning" || fail "no warning on stderr"
+# Without AVX-512 on an AVX2 machine, "auto" times other kernel sets and runs the fastest one that is at least
+# 1.2x the machine's (a slower or equal one would not be worth the switch).
+if grep -qw avx2 /proc/cpuinfo && ! grep -qw avx512f /proc/cpuinfo && [[ "$machine_core" =~ ^(Haswell|Zen)$ ]]; then
+  auto="$(LC_BLAS_CORE=auto "$agent" kernels)"
+  echo "auto:     $auto"
+  rates="$(sed -nE 's/.*GEMM rates probed: ([^;]*) GFLOP\/s.*/\1/p' <<<"$auto")"
+  [ -n "$rates" ] || fail "auto on an AVX2 machine without AVX-512 did not probe other kernels"
+  want="$(tr ',' '\n' <<<"$rates" | awk -v m="$machine_core" 'NF == 2 {
+      if ($1 == m) base = $2; else if ($2 > best_rate) { best = $1; best_rate = $2 } }
+    END { print (best != "" && best_rate >= 1.2 * base) ? best : m }')"
+  chosen="$(sed -E 's/^OpenBLAS kernels ([^ ]+) .*/\1/' <<<"$auto")"
+  [ "$chosen" = "$want" ] || fail "auto runs $chosen, but the probed rates ($rates) make $want the choice"
+  [ "$chosen" = "$machine_core" ] || grep -q "$chosen kernels checked against plain loops" <<<"$auto" ||
+    fail "the probed kernels were not checked"
+fi
 echo "PASS: blas_kernel_check"
