@@ -124,13 +124,13 @@ lc_require_display() {
 # lc_build_dir: the build directory (LC_BUILD_DIR or build/).
 lc_build_dir() { echo "${LC_BUILD_DIR:-$lc_root/build}"; }
 
-# lc_ensure_built: builds the project when traci_bridge or rollout is missing.
+# lc_ensure_built: builds the programs (not the tests) when agent, traci_bridge or rollout is missing.
 lc_ensure_built() {
   local bin
   bin="$(lc_build_dir)/bin"
-  if [ ! -x "$bin/traci_bridge" ] || [ ! -x "$bin/rollout" ]; then
-    lc_log "building (traci_bridge or rollout missing in $bin)"
-    "$lc_root/launch_scripts/build.sh" >&2
+  if [ ! -x "$bin/agent" ] || [ ! -x "$bin/traci_bridge" ] || [ ! -x "$bin/rollout" ]; then
+    lc_log "building the programs (agent, traci_bridge or rollout missing in $bin)"
+    "$lc_root/launch_scripts/build.sh" --programs >&2
   fi
 }
 

@@ -6,5 +6,5 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/launch_scripts/install_deps.sh"
-"$root/launch_scripts/build.sh"
+"$root/launch_scripts/build.sh" --programs   # the tests build with launch_scripts/test.sh
 exec "$root/launch_scripts/train.sh" "$@"
