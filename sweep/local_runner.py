@@ -31,8 +31,8 @@ def say(message):
 
 def run_local(sweep, parallel):
     """Runs the unfinished runs, `parallel` at a time; returns 0 when all are done, 130 when stopped, 1 on failures."""
-    for r in sweep.runs:
-        run_state.prepare_run(sweep, r)
+    for r in sweep.runs:  # a changed definition stops the sweep before anything starts; folders come with each task
+        run_state.check_definition(sweep, r)
     todo = unfinished_runs(sweep)
     finished = len(sweep.runs) - len(todo)
     say(f"{sweep.name}: {len(sweep.runs)} runs, {finished} done already, {len(todo)} to run, {parallel} at a time "

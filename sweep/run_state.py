@@ -44,19 +44,25 @@ def _read_json(path):
         raise RuntimeError(f"{path}: unreadable ({e}); delete it to start this run afresh") from None
 
 
-def prepare_run(sweep, run):
-    """Creates the run folder and its run.json; refuses a folder that holds another definition."""
+def check_definition(sweep, run):
+    """Refuses a run folder whose run.json holds another definition; returns whether run.json exists."""
     d = run_dir(sweep, run)
-    os.makedirs(d, exist_ok=True)
     path = os.path.join(d, "run.json")
     existing = _read_json(path)
-    if existing is None:
-        _write_json(path, run.definition())
-    elif existing != run.definition():
+    if existing is not None and existing != run.definition():
         raise RuntimeError(
             f"{path} was made for another definition of run '{run.id}':\n  on disk: {json.dumps(existing)}\n"
             f"  in {sweep.path}: {json.dumps(run.definition())}\n"
             f"give the changed entry another label, or delete {d} to train it again")
+    return existing is not None
+
+
+def prepare_run(sweep, run):
+    """Creates the run folder and its run.json; refuses a folder that holds another definition."""
+    d = run_dir(sweep, run)
+    if not check_definition(sweep, run):
+        os.makedirs(d, exist_ok=True)
+        _write_json(os.path.join(d, "run.json"), run.definition())
     return d
 
 
