@@ -9,12 +9,16 @@ docs/design_choices.md, Evaluation) and prints a markdown breakdown per trace fi
   taken on a decision step); within +-1 s of an executed lane change or not; leader within 25 m (d_F0 of the state
   the action was taken on) or not; a jump of an input (a gap by > 3 m or a neighbour speed by > 1 m/s between the two states the two actions
   came from: a neighbour appearing, leaving or swapping, or the ego's own lane change) or smooth inputs;
+  traffic ahead (a leader within 100 m, 100-200 m, none but a vehicle ahead on the other lane, nothing ahead on
+  either lane: a gap of 200 m is no vehicle within the sensing range); the ego's place on the road (before 800 m,
+  or from where the road's end at 1000 m is within the 200 m sensing range and vehicles ahead leave the network);
   the time in the episode (first step, first second, 1-10 s, later); the acceleration regime; the size of the
   step change (|delta a| bins). Each split gives the share of steps, the mean jerk on those steps
   and their contribution (the contributions of a split's complementary parts add up to the total jerk; the phase
   table also lists each phase, and phase 0 without the episode's first step);
 - how the acceleration moves: sign flips of delta a, two-step cycles (a_t ~ a_{t-2} with a jump between),
-  saturation at the bounds (-9.8 / 5.0 m/s^2), the acceleration's quantiles, steps whose executed acceleration
+  saturation at the bounds (-9.8 / 5.0 m/s^2), hard braking (a command under -3 m/s^2) with nothing ahead on
+  either lane, the acceleration's quantiles, steps whose executed acceleration
   differs from the command (the speed reached 0);
 - per episode: median, 90th percentile and maximum episode jerk, the share of all jerk in the jerkiest 10 %;
 - the reward terms per step (mean of r_lc, r_spd, r_dis, r_collision, r_jerk, reward);
@@ -51,6 +55,11 @@ A_LOW, A_HIGH = -9.8, 5.0  # acceleration bounds, m/s^2
 GAP_JUMP_M = 3.0       # an input gap changing by more than this between consecutive states is a jump, m
 LC_WINDOW_STEPS = 10   # +-1 s around an executed lane change
 LEADER_NEAR_M = 25.0   # the reward's r_dis / r_spd threshold, m
+LEADER_FAR_M = 100.0   # a leader beyond this is far, m
+MISSING_GAP_M = 199.9  # a gap at 200 m reads as no vehicle within the sensing range (env missing_gap_m), m
+ROAD_END_M = 1000.0    # the road's length; within SENSING_M of it vehicles ahead leave the network, m
+SENSING_M = 200.0      # the sensing range, m
+HARD_BRAKE_MPS2 = -3.0  # a command below this is hard braking, m/s^2
 FLIP_EPS = 0.05        # |delta a| below this is no move for the sign-flip count, m/s^2
 GAP_COLS = ("d_F1", "d_R1", "d_F0", "d_R0")
 SPEED_COLS = ("v_F1", "v_R1", "v_F0", "v_R0")
@@ -110,6 +119,8 @@ def per_step_view(t):
         "cmd": t["accel_commanded_mps2"][idx], "phase": ((step[idx] - 1) % DECISION_PERIOD).astype(int),
         "leader_near": t["d_F0"][idx - 1] < LEADER_NEAR_M, "near_lc": near_lc, "jump": jump, "prev_da": prev_da,
         "v_ego": t["v_ego"][idx], "step": step[idx],
+        # the state the action was taken on (row i-1): traffic ahead in both lanes, the ego's place on the road
+        "d_F0": t["d_F0"][idx - 1], "d_F1": t["d_F1"][idx - 1], "pos": t["ego_pos_m"][idx - 1],
     }
     for c in TERM_COLS:
         v[c] = t[c][idx]
@@ -164,6 +175,16 @@ def breakdown(name, t):
                                                     ("cruising", ~v["near_lc"])])))
     out.append(table("leader", split_rows(v, [("leader within 25 m", v["leader_near"]),
                                                ("free road (d_F0 >= 25 m)", ~v["leader_near"])])))
+    no_f0, no_f1 = v["d_F0"] >= MISSING_GAP_M, v["d_F1"] >= MISSING_GAP_M
+    out.append(table("traffic ahead (the state the action was taken on; 200 m: none within the sensing range)",
+                     split_rows(v, [(f"leader within {LEADER_FAR_M:g} m", v["d_F0"] < LEADER_FAR_M),
+                                    (f"leader {LEADER_FAR_M:g}-200 m", (v["d_F0"] >= LEADER_FAR_M) & ~no_f0),
+                                    ("no leader, a vehicle ahead on the other lane", no_f0 & ~no_f1),
+                                    ("nothing ahead on either lane", no_f0 & no_f1)])))
+    end_zone = v["pos"] >= ROAD_END_M - SENSING_M
+    out.append(table(f"place on the road (vehicles ahead leave the network at {ROAD_END_M:g} m, inside the sensing range from {ROAD_END_M - SENSING_M:g} m)",
+                     split_rows(v, [(f"ego before {ROAD_END_M - SENSING_M:g} m", ~end_zone),
+                                    (f"ego at {ROAD_END_M - SENSING_M:g} m or later", end_zone)])))
     out.append(table("inputs", split_rows(v, [(f"an input jumped (gap > {GAP_JUMP_M:g} m or neighbour speed > {SPEED_JUMP_MPS:g} m/s; or first step)", v["jump"]),
                                                ("smooth inputs", ~v["jump"])])))
     st = v["step"]
@@ -198,6 +219,12 @@ def breakdown(name, t):
                f"{100 * abs_da[cyc].sum() / tot:.1f} % of the jerk")
     out.append(f"- at the bounds: {100 * sat_lo.mean():.2f} % of steps at -9.8, {100 * sat_hi.mean():.2f} % at 5.0; "
                f"within 5 % of the range of a bound: {100 * near.mean():.2f} %")
+    empty = no_f0 & no_f1
+    hard = v["cmd"] < HARD_BRAKE_MPS2
+    hard_eps = np.unique(v["episode"][hard & empty])
+    out.append(f"- hard braking (command < {HARD_BRAKE_MPS2:g} m/s^2): {100 * hard.mean():.2f} % of steps; with nothing ahead on "
+               f"either lane: {100 * (hard & empty).mean():.2f} % of steps ({100 * (hard & empty).sum() / max(1, empty.sum()):.1f} % "
+               f"of such steps), in {len(hard_eps)} of {len(np.unique(v['episode']))} episodes")
     out.append(f"- executed != command (speed at 0, a driver that ignores it, or an actuator lag: then every step): {100 * clipped.mean():.1f} % of steps")
     out.append("- acceleration quantiles 1/5/25/50/75/95/99 %: " + " / ".join(f"{x:.2f}" for x in q) +
                f" m/s^2; mean |a| {np.abs(a).mean():.3f}, mean a {a.mean():.3f}")

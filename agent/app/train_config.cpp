@@ -174,6 +174,7 @@ const std::vector<Field>& fields() {
                  },
                  [](const TrainConfig& c) { return std::to_string(c.agent.pid.d_delay_updates); }});
     f.push_back(number("env", "density_veh_per_km", "training traffic density, veh/km (15)", [](TrainConfig& c) -> double& { return c.env.density_veh_per_km; }));
+    f.push_back(number("env", "density_spread_veh_per_km", "each training episode's density drawn uniformly from [density_veh_per_km - spread, density_veh_per_km + spread) with the episode's seed (the same on a resume), veh/km, a finite number >= 0 below density_veh_per_km; evaluation keeps eval.densities; 0 trains every episode at density_veh_per_km, the paper (0)", [](TrainConfig& c) -> double& { return c.env.density_spread_veh_per_km; }));
     f.push_back(boolean("env", "density_per_lane", "density counts vehicles per lane; false: both lanes together (true)", [](TrainConfig& c) -> bool& { return c.env.density_per_lane; }));
     f.push_back(number("env", "time_limit_s", "episode truncated after this much sim time, s (200)", [](TrainConfig& c) -> double& { return c.env.time_limit_s; }));
     f.push_back({"env", "ego_lane_change_mode", "SUMO lane-change mode of the agent's ego, an integer in [0, 4095], sent with every reset and kept with the exported policy, which is evaluated with it: 0 executes every commanded change whatever the gaps, 512 refuses (and retries for the request's 1 s) one that would violate the other drivers' speed and brake gaps; the paper says nothing (0)",
@@ -327,6 +328,12 @@ void validate(const TrainConfig& c) {
   c.agent.validate();
   require(std::isfinite(c.env.density_veh_per_km) && c.env.density_veh_per_km > 0 && c.env.density_veh_per_km <= 150,
           "env.density_veh_per_km must be in (0, 150]");
+  require(std::isfinite(c.env.density_spread_veh_per_km) && c.env.density_spread_veh_per_km >= 0 &&
+              c.env.density_spread_veh_per_km < c.env.density_veh_per_km &&
+              c.env.density_veh_per_km + c.env.density_spread_veh_per_km <= 150,
+          "env.density_spread_veh_per_km must be a finite number >= 0 that keeps every training density in (0, 150] "
+          "(below env.density_veh_per_km " + fmt_double(c.env.density_veh_per_km) + "), got " +
+              fmt_double(c.env.density_spread_veh_per_km));
   require(std::isfinite(c.env.time_limit_s) && c.env.time_limit_s > 0, "env.time_limit_s must be > 0");
   require(std::isfinite(c.env.collision_cost) && c.env.collision_cost >= 0,
           "env.collision_cost must be a finite number >= 0, got " + fmt_double(c.env.collision_cost));

@@ -15,6 +15,8 @@ namespace lc::app {
 struct EnvSettings {
   double density_veh_per_km = 15.0;    // training density, veh/km (per lane if density_per_lane)
   bool density_per_lane = true;        // density counts vehicles per lane (false: both lanes together)
+  double density_spread_veh_per_km = 0.0;  // each training episode's density uniform in density +- this, veh/km
+                                           // (training_density.hpp; 0: every episode at density, the paper)
   double time_limit_s = 200.0;         // episode truncated after this much sim time, s
   double jerk_weight = 0.005;          // r_jerk = -jerk_weight |a_t - a_{t-1}|, per m/s^2, >= 0 (0.005: the paper)
   std::string reward_collision = "auto";  // r_collision in the training reward: "auto" (PASAC yes,

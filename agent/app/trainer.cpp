@@ -31,6 +31,7 @@
 #include "env_client.hpp"
 #include "json_codec.hpp"
 #include "decision_phase.hpp"
+#include "training_density.hpp"
 #include "lane_change_shield.hpp"
 #include "longitudinal_shield.hpp"
 #include "pasac_agent.hpp"
@@ -98,7 +99,7 @@ static_assert(agent::kMaxEgoLaneChangeMode == kMaxLaneChangeMode, "the agent and
 ResetParams episode_params(const TrainConfig& config, std::uint64_t seed) {
   ResetParams p;
   p.seed = seed;
-  p.density_veh_per_km = config.env.density_veh_per_km;
+  p.density_veh_per_km = training_density_veh_per_km(config.env.density_veh_per_km, config.env.density_spread_veh_per_km, seed);
   p.density_per_lane = config.env.density_per_lane;
   p.time_limit_s = config.env.time_limit_s;
   p.ego_driver = EgoDriver::kAgent;

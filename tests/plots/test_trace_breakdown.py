@@ -1,5 +1,6 @@
-"""plots/trace_breakdown.py on a tiny trace written here: --first N breaks down episodes 0..N-1 alone, while
---collisions still describes every collided episode."""
+"""plots/trace_breakdown.py on tiny traces written here: --first N breaks down episodes 0..N-1 alone, while
+--collisions still describes every collided episode; the traffic-ahead and road-place splits and the count of hard
+braking on an empty road."""
 import contextlib
 import io
 import os
@@ -18,13 +19,16 @@ HEADER = ("episode,seed,step,sim_time_s,v_F1,d_F1,v_R1,d_R1,v_F0,d_F0,v_R0,d_R0,
           "ego_lane,ego_pos_m,ego_speed_mps").split(",")
 
 
-def rows(episode, accels, collides):
-    """Trace rows of one episode whose executed accelerations are accels (the reset row first, a = 0)."""
+def rows(episode, accels, collides, ahead_m=(40.0, 60.0), start_m=0.0):
+    """Trace rows of one episode whose executed accelerations are accels (the reset row first, a = 0); ahead_m:
+    the leader's and the other lane's front gaps at the start (200: none), start_m: the ego's first position."""
     out = []
     for k, a in enumerate([0.0] + accels):
         r = dict.fromkeys(HEADER, "0")
-        r.update(episode=episode, seed=1000 + episode, step=k, sim_time_s=0.1 * (k + 1), v_ego=14, ego_speed_mps=14, ego_pos_m=1.4 * k, a_ego=a,
-                 accel_executed_mps2=a, accel_commanded_mps2=a, d_F0=40 - 0.1 * k, d_F1=60, d_R0=50, d_R1=70,
+        f0 = ahead_m[0] if ahead_m[0] >= 200 else ahead_m[0] - 0.1 * k
+        r.update(episode=episode, seed=1000 + episode, step=k, sim_time_s=0.1 * (k + 1), v_ego=14, ego_speed_mps=14,
+                 ego_pos_m=start_m + 1.4 * k, a_ego=a,
+                 accel_executed_mps2=a, accel_commanded_mps2=a, d_F0=f0, d_F1=ahead_m[1], d_R0=50, d_R1=70,
                  v_F0=14, v_F1=14, v_R0=14, v_R1=14, ttc_leader_s="inf", ttc_follower_s="inf",
                  collided=int(collides and k == len(accels)), terminated=int(collides and k == len(accels)))
         out.append(",".join(str(r[c]) for c in HEADER))
@@ -55,6 +59,26 @@ class FirstEpisodesTest(unittest.TestCase):
             with self.assertRaises(SystemExit):
                 with contextlib.redirect_stderr(io.StringIO()):
                     trace_breakdown.main([path, "--first", "0"])
+
+
+class TrafficAheadTest(unittest.TestCase):
+    def test_empty_road_braking_near_the_road_end_is_split_out(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "y_d10.csv")
+            cruise = [0.0] * 40  # a leader 40 m ahead, no jerk, early on the road
+            brake = [0.0] * 20 + [-4.0] * 5 + [0.0] * 15  # nothing ahead, near the road's end: hard braking
+            with open(path, "w") as f:
+                f.write(",".join(HEADER) + "\n")
+                f.write("\n".join(rows(0, cruise, False) + rows(1, brake, False, ahead_m=(200.0, 200.0), start_m=900.0)) + "\n")
+            out = io.StringIO()
+            with contextlib.redirect_stdout(out):
+                trace_breakdown.main([path])
+            text = out.getvalue()
+            # All jerk (two 4 m/s^2 steps over 80 steps: 1 m/s^3) is on the empty road, none with the leader near.
+            self.assertIn("| nothing ahead on either lane | 50.0 | 2.000 | 1.000 | 100.0 |", text)
+            self.assertIn("| leader within 100 m | 50.0 | 0.000 | 0.000 | 0.0 |", text)
+            self.assertIn("| ego at 800 m or later | 50.0 | 2.000 | 1.000 | 100.0 |", text)
+            self.assertIn("with nothing ahead on either lane: 6.25 % of steps (12.5 % of such steps), in 1 of 2 episodes", text)
 
 
 if __name__ == "__main__":
