@@ -295,6 +295,7 @@ def summarise(rows):
         columns = [[float(r[m]) for r in group] for m in METRICS]
         intervals = bootstrap_intervals(columns)
         s = {"controller": controller, "density": density, "seeds": len(group),
+             "seedless": all(r["seed"] in ("", None) for r in group),  # SUMO's driver: one run, no seed
              "episodes_total": sum(int(r["episodes"]) for r in group),
              "collisions_total": sum(round(float(r["collision_rate"]) * int(r["episodes"])) for r in group)}
         for metric, column, (lo, hi) in zip(METRICS, columns, intervals):
@@ -348,7 +349,8 @@ def markdown(summary, paper_rows, skipped, notes):
     for density in densities:
         lines += [f"## {density} veh/km", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         for s in (s for s in summary if s["density"] == density):
-            cells = [s["controller"], str(s["seeds"]), f"{s['collisions_total']} / {s['episodes_total']}"]
+            seeds = "none (one run)" if s["seedless"] else str(s["seeds"])
+            cells = [s["controller"], seeds, f"{s['collisions_total']} / {s['episodes_total']}"]
             for m in METRICS:
                 mean, lo, hi = (metric_text(m, s[f"{m}_{part}"]) for part in ("mean", "lo", "hi"))
                 cells.append(mean if s["seeds"] == 1 else f"{mean} [{lo}, {hi}]")

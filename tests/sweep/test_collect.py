@@ -273,6 +273,7 @@ class CollectTablesTest(TempDirTest):
             table = md[md.index(f"## {density} veh/km"):].split("\n\n")[1]
             self.assertIn("| paper_pasac_pidlag | paper |", table)
             self.assertIn("| paper_pasac | paper |", table)
+            self.assertRegex(table, r"\n\| sumo \| none \(one run\) \| \d+ / 400 \| -?\d\.\d{4} \|")  # no seed, no interval
             line = next(x for x in table.splitlines() if x.startswith("| a_pasac |"))
             self.assertRegex(line, r"^\| a_pasac \| 3 \| \d+ / 1200 \| -?\d\.\d{4} \[-?\d\.\d{4}, -?\d\.\d{4}\] \| "
                                    r"\d+\.\d\d% \[\d+\.\d\d%, \d+\.\d\d%\] \|")
