@@ -22,6 +22,10 @@ docs/design_choices.md, Evaluation) and prints a markdown breakdown per trace fi
   differs from the command (the speed reached 0);
 - per episode: median, 90th percentile and maximum episode jerk, the share of all jerk in the jerkiest 10 %;
 - the reward terms per step (mean of r_lc, r_spd, r_dis, r_collision, r_jerk, reward);
+- where the reward goes: the share of steps above and below r_spd's band (13.89-16.67 m/s), and the episodes whose
+  r_dis sums below -100 (close following: what share of r_dis they carry, the worst sums and how far the worst
+  alone moves the average reward, whether the leader or the follower was the near one, the lane changes
+  commanded and executed meanwhile);
 - with --collisions: for each collided episode, the last 2 s (every 0.5 s, and the last 3 steps): speed,
   command, executed acceleration, ego-lane and other-lane gaps and closing speeds, cost, TTCs, lane changes, and a
   verdict (ego into its leader, or its follower into the ego; a lane change in the last 2 s or not).
@@ -65,6 +69,8 @@ GAP_COLS = ("d_F1", "d_R1", "d_F0", "d_R0")
 SPEED_COLS = ("v_F1", "v_R1", "v_F0", "v_R0")
 SPEED_JUMP_MPS = 1.0   # a neighbour speed changing by more than this between consecutive states is a jump, m/s
 TERM_COLS = ("r_lc", "r_spd", "r_dis", "r_collision", "r_jerk", "reward")
+SPD_LOW_MPS, SPD_HIGH_MPS = 13.89, 16.67  # r_spd pays inside this band and charges outside it, m/s
+R_DIS_EPISODE_BAD = -100.0  # an episode whose r_dis sums below this is a close-following episode
 
 
 def read_trace(path):
@@ -121,6 +127,9 @@ def per_step_view(t):
         "v_ego": t["v_ego"][idx], "step": step[idx],
         # the state the action was taken on (row i-1): traffic ahead in both lanes, the ego's place on the road
         "d_F0": t["d_F0"][idx - 1], "d_F1": t["d_F1"][idx - 1], "pos": t["ego_pos_m"][idx - 1],
+        # the state the step reached (row i), on which its reward is computed
+        "d_F0_after": t["d_F0"][idx], "d_R0_after": t["d_R0"][idx],
+        "lc_commanded": t["lane_change_commanded"][idx] > 0.5, "lc_executed": t["lane_change_executed"][idx] > 0.5,
     }
     for c in TERM_COLS:
         v[c] = t[c][idx]
@@ -210,7 +219,7 @@ def breakdown(name, t):
     sat_lo, sat_hi = a <= A_LOW + 0.01, a >= A_HIGH - 0.01
     near = (a <= A_LOW + 0.05 * (A_HIGH - A_LOW)) | (a >= A_HIGH - 0.05 * (A_HIGH - A_LOW))
     clipped = np.abs(a - np.clip(v["cmd"], A_LOW, A_HIGH)) > 1e-6
-    tot = abs_da.sum()
+    tot = abs_da.sum() or float("nan")  # a trace without jerk: its shares are undefined (nan), not a warning
     q = np.quantile(a, [0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99])
     out.append("**how the acceleration moves**\n")
     out.append(f"- steps with |delta a| > {FLIP_EPS:g}: {100 * moving.mean():.1f} %; sign flips of delta a (both moves > "
@@ -238,7 +247,38 @@ def breakdown(name, t):
     out.append("| " + " | ".join(TERM_COLS) + " |")
     out.append("|" + "---|" * len(TERM_COLS))
     out.append("| " + " | ".join(f"{v[c].mean():.5f}" for c in TERM_COLS) + " |\n")
+    out.append(reward_tails(v, eps))
     return "\n".join(out) + "\n", v, ep_jerk, eps
+
+
+def reward_tails(v, eps):
+    """Markdown lines on r_spd's band and on the episodes whose r_dis decides the average reward."""
+    spd = v["v_ego"]
+    lines = ["**where the reward goes**\n",
+             f"- speed: mean {spd.mean():.2f} m/s; above {SPD_HIGH_MPS:g} m/s (r_spd negative) on {100 * (spd > SPD_HIGH_MPS).mean():.1f} % "
+             f"of steps, below {SPD_LOW_MPS:g} m/s on {100 * (spd < SPD_LOW_MPS).mean():.1f} %"]
+    r_dis = v["r_dis"]
+    total = r_dis.sum()
+    sums = np.array([r_dis[v["episode"] == e].sum() for e in eps])
+    bad = eps[sums < R_DIS_EPISODE_BAD]
+    order = np.argsort(sums)
+    worst = " / ".join(f"{sums[i]:.0f} (episode {int(eps[i])})" for i in order[:3])
+    n = len(r_dis)
+    if total >= 0:
+        lines.append("- r_dis: 0 on every step (no vehicle within 25 m ahead or behind)")
+        return "\n".join(lines) + "\n"
+    lines.append(f"- r_dis: {r_dis.mean():.5f} per step; {len(bad)} of {len(eps)} episodes sum below {R_DIS_EPISODE_BAD:g} "
+                 f"and carry {100 * sums[sums < R_DIS_EPISODE_BAD].sum() / total:.0f} % of it; "
+                 f"the worst sums {worst}; the worst alone moves the average reward by {-sums[order[0]] / n:.3f}")
+    if len(bad):
+        m = np.isin(v["episode"], bad) & (r_dis < 0)
+        front = v["d_F0_after"][m] <= v["d_R0_after"][m]
+        nearer = np.minimum(v["d_F0_after"][m], v["d_R0_after"][m])
+        cmd, exe = v["lc_commanded"][m], v["lc_executed"][m]
+        lines.append(f"- in those episodes' {int(m.sum())} r_dis steps: the leader is the nearer on {100 * front.mean():.0f} %, "
+                     f"the follower on {100 * (1 - front.mean()):.0f} %; median gap to the nearer {np.median(nearer):.1f} m; lane changes commanded {int(cmd.sum())}, "
+                     f"executed {int(exe.sum())}")
+    return "\n".join(lines) + "\n"
 
 
 def fnum(x, w=6, p=1):

@@ -19,9 +19,10 @@ HEADER = ("episode,seed,step,sim_time_s,v_F1,d_F1,v_R1,d_R1,v_F0,d_F0,v_R0,d_R0,
           "ego_lane,ego_pos_m,ego_speed_mps").split(",")
 
 
-def rows(episode, accels, collides, ahead_m=(40.0, 60.0), start_m=0.0):
+def rows(episode, accels, collides, ahead_m=(40.0, 60.0), start_m=0.0, per_step=lambda k: {}):
     """Trace rows of one episode whose executed accelerations are accels (the reset row first, a = 0); ahead_m:
-    the leader's and the other lane's front gaps at the start (200: none), start_m: the ego's first position."""
+    the leader's and the other lane's front gaps at the start (200: none), start_m: the ego's first position;
+    per_step(k): columns to override on row k (k = 0 is the reset row)."""
     out = []
     for k, a in enumerate([0.0] + accels):
         r = dict.fromkeys(HEADER, "0")
@@ -31,6 +32,7 @@ def rows(episode, accels, collides, ahead_m=(40.0, 60.0), start_m=0.0):
                  accel_executed_mps2=a, accel_commanded_mps2=a, d_F0=f0, d_F1=ahead_m[1], d_R0=50, d_R1=70,
                  v_F0=14, v_F1=14, v_R0=14, v_R1=14, ttc_leader_s="inf", ttc_follower_s="inf",
                  collided=int(collides and k == len(accels)), terminated=int(collides and k == len(accels)))
+        r.update(per_step(k))
         out.append(",".join(str(r[c]) for c in HEADER))
     return out
 
@@ -79,6 +81,31 @@ class TrafficAheadTest(unittest.TestCase):
             self.assertIn("| leader within 100 m | 50.0 | 0.000 | 0.000 | 0.0 |", text)
             self.assertIn("| ego at 800 m or later | 50.0 | 2.000 | 1.000 | 100.0 |", text)
             self.assertIn("with nothing ahead on either lane: 6.25 % of steps (12.5 % of such steps), in 1 of 2 episodes", text)
+
+
+class RewardTailsTest(unittest.TestCase):
+    def test_r_dis_episodes_and_the_speed_band(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "z_d18.csv")
+            fast = lambda k: {"v_ego": 17.0}  # above r_spd's band on all 10 steps
+            # 10 steps 10 m behind the leader (r_dis -15 each: -150), lane changes commanded on two of them
+            close = lambda k: {"r_dis": -15 if k else 0, "d_F0": 10, "lane_change_commanded": int(k in (3, 6))}
+            # a follower 20 m behind on two steps (r_dis -5 each: -10), not a close-following episode
+            tailed = lambda k: {"r_dis": -5 if k in (4, 5) else 0, "d_R0": 20 if k in (4, 5) else 50}
+            with open(path, "w") as f:
+                f.write(",".join(HEADER) + "\n")
+                f.write("\n".join(rows(0, [0.0] * 10, False, per_step=fast) + rows(1, [0.0] * 10, False, per_step=close) +
+                                  rows(2, [0.0] * 10, False, per_step=tailed)) + "\n")
+            out = io.StringIO()
+            with contextlib.redirect_stdout(out):
+                trace_breakdown.main([path])
+            text = out.getvalue()
+            self.assertIn("above 16.67 m/s (r_spd negative) on 33.3 % of steps, below 13.89 m/s on 0.0 %", text)
+            self.assertIn("r_dis: -5.33333 per step; 1 of 3 episodes sum below -100 and carry 94 % of it; "
+                          "the worst sums -150 (episode 1) / -10 (episode 2) / 0 (episode 0); "
+                          "the worst alone moves the average reward by 5.000", text)
+            self.assertIn("in those episodes' 10 r_dis steps: the leader is the nearer on 100 %, the follower on 0 %; "
+                          "median gap to the nearer 10.0 m; lane changes commanded 2, executed 0", text)
 
 
 if __name__ == "__main__":
