@@ -138,6 +138,11 @@ def per_step_view(t):
     return v
 
 
+def episode_sums(v, values, eps):
+    """The sum of one per-step array over each episode of eps, in eps' order."""
+    return np.array([values[v["episode"] == e].sum() for e in eps])
+
+
 def split_rows(v, mask_by_label):
     """(label, share of steps %, mean jerk there m/s^3, contribution m/s^3, share of jerk %) per label."""
     n = len(v["abs_da"])
@@ -233,12 +238,12 @@ def breakdown(name, t):
     hard_eps = np.unique(v["episode"][hard & empty])
     out.append(f"- hard braking (command < {HARD_BRAKE_MPS2:g} m/s^2): {100 * hard.mean():.2f} % of steps; with nothing ahead on "
                f"either lane: {100 * (hard & empty).mean():.2f} % of steps ({100 * (hard & empty).sum() / max(1, empty.sum()):.1f} % "
-               f"of such steps), in {len(hard_eps)} of {len(np.unique(v['episode']))} episodes")
+               f"of such steps), in {len(hard_eps)} of {len(eps)} episodes")
     out.append(f"- executed != command (speed at 0, a driver that ignores it, or an actuator lag: then every step): {100 * clipped.mean():.1f} % of steps")
     out.append("- acceleration quantiles 1/5/25/50/75/95/99 %: " + " / ".join(f"{x:.2f}" for x in q) +
                f" m/s^2; mean |a| {np.abs(a).mean():.3f}, mean a {a.mean():.3f}")
     ep_jerk = np.array([abs_da[v["episode"] == e].mean() / STEP_S for e in eps])
-    ep_sum = np.array([abs_da[v["episode"] == e].sum() for e in eps])
+    ep_sum = episode_sums(v, abs_da, eps)
     top = np.sort(ep_sum)[::-1][:max(1, int(math.ceil(0.1 * len(eps))))]
     out.append(f"- per episode: median jerk {np.median(ep_jerk):.3f}, 90th percentile {np.quantile(ep_jerk, 0.9):.3f}, "
                f"max {ep_jerk.max():.3f} m/s^3 (episode {int(eps[np.argmax(ep_jerk)])}); the jerkiest 10 % of episodes "
@@ -259,17 +264,17 @@ def reward_tails(v, eps):
              f"of steps, below {SPD_LOW_MPS:g} m/s on {100 * (spd < SPD_LOW_MPS).mean():.1f} %"]
     r_dis = v["r_dis"]
     total = r_dis.sum()
-    sums = np.array([r_dis[v["episode"] == e].sum() for e in eps])
-    bad = eps[sums < R_DIS_EPISODE_BAD]
+    if total >= 0:
+        lines.append(f"- r_dis: 0 on every step (no vehicle within {LEADER_NEAR_M:g} m ahead or behind)")
+        return "\n".join(lines) + "\n"
+    sums = episode_sums(v, r_dis, eps)
+    is_bad = sums < R_DIS_EPISODE_BAD
+    bad = eps[is_bad]
     order = np.argsort(sums)
     worst = " / ".join(f"{sums[i]:.0f} (episode {int(eps[i])})" for i in order[:3])
-    n = len(r_dis)
-    if total >= 0:
-        lines.append("- r_dis: 0 on every step (no vehicle within 25 m ahead or behind)")
-        return "\n".join(lines) + "\n"
     lines.append(f"- r_dis: {r_dis.mean():.5f} per step; {len(bad)} of {len(eps)} episodes sum below {R_DIS_EPISODE_BAD:g} "
-                 f"and carry {100 * sums[sums < R_DIS_EPISODE_BAD].sum() / total:.0f} % of it; "
-                 f"the worst sums {worst}; the worst alone moves the average reward by {-sums[order[0]] / n:.3f}")
+                 f"and carry {100 * sums[is_bad].sum() / total:.0f} % of it; "
+                 f"the worst sums {worst}; the worst alone moves the average reward by {-sums[order[0]] / len(r_dis):.3f}")
     if len(bad):
         m = np.isin(v["episode"], bad) & (r_dis < 0)
         front = v["d_F0_after"][m] <= v["d_R0_after"][m]
