@@ -101,8 +101,15 @@ def symlog_axis(ax, linear_range, step, linear_share):
     ax.set_ylim(low, high)
 
 
-def plot_groups(groups, out_png, title="Training, mean over seeds (band: min-max)"):
-    """Draws {label: [seed curves]} into out_png, one colour per label in every panel."""
+def legend_text(label, seeds, unfinished=0):
+    """The legend entry of a label: its seed count and how many of its runs still train or evaluate."""
+    text = f"{label} ({len(seeds)} seed{'s' * (len(seeds) > 1)}"
+    return text + (f", {unfinished} still running)" if unfinished else ")")
+
+
+def plot_groups(groups, out_png, title="Training, mean over seeds (band: min-max)", unfinished=None):
+    """Draws {label: [seed curves]} into out_png, one colour per label in every panel; unfinished:
+    {label: number of its seeds whose run is not finished}, named in the legend."""
     fig, axes = plt.subplots(2, 2, figsize=(13, 8.5), sharex=True)
     panel_axes = dict(zip([k for k, _ in PANELS], axes.flat))
     for index, (label, seeds) in enumerate(groups.items()):
@@ -113,7 +120,7 @@ def plot_groups(groups, out_png, title="Training, mean over seeds (band: min-max
                 continue
             grid, mean, low, high = curve
             ax = panel_axes[key]
-            ax.plot(grid, mean, color=color, lw=1.4, label=f"{label} ({len(seeds)} seed{'s' * (len(seeds) > 1)})")
+            ax.plot(grid, mean, color=color, lw=1.4, label=legend_text(label, seeds, (unfinished or {}).get(label, 0)))
             ax.fill_between(grid, low, high, color=color, alpha=0.18, lw=0)
     for key, ylabel in PANELS:
         ax = panel_axes[key]
@@ -149,7 +156,7 @@ def plot_runs(runs, out_png, controllers=None, smooth_episodes=20):
         if unknown:
             raise ValueError(f"--controllers: no run has label {', '.join(unknown)} (labels: {', '.join(labels)})")
         labels = list(dict.fromkeys(controllers))
-    groups, missing = {}, []
+    groups, missing, unfinished = {}, [], {}
     for run in sorted(runs, key=lambda r: (r.label, r.seed is not None, r.seed or 0)):
         if run.label not in labels or run.kind == "sumo_driver":
             continue
@@ -158,11 +165,13 @@ def plot_runs(runs, out_png, controllers=None, smooth_episodes=20):
             continue
         try:
             groups.setdefault(run.label, []).append(seed_curves(run.train_dir(), smooth_episodes))
+            if run.state().get("state", "done") != "done":  # no state.json: not a sweep's run, taken as final
+                unfinished[run.label] = unfinished.get(run.label, 0) + 1
         except (OSError, ValueError) as e:  # named relative to the run folder: the report lies beside it
             missing.append((run.run_id, str(e).replace(run.path + os.sep, "")))
     groups = {label: groups[label] for label in labels if label in groups}
     if groups:
-        plot_groups(groups, out_png)
+        plot_groups(groups, out_png, unfinished=unfinished)
     return list(groups), missing
 
 

@@ -422,6 +422,23 @@ class CurvesTest(TempDirTest):
         self.assertIn("(train/episodes.csv: episode row 5: bad or missing column", md)
         self.assertNotIn("`a_pasac_s1`: no training curve", md)
 
+    def test_legend_counts_the_seeds_still_training(self):
+        self.standard_sweep()
+        for run_id, state in (("a_pasac_s1", "training"), ("a_pasac_s2", "done"), ("b_pidlag_s2", "evaluating")):
+            with open(os.path.join(self.sweep, "runs", run_id, "state.json"), "w") as f:
+                json.dump({"state": state}, f)
+        seen = {}
+        original = plot_seed_curves.plot_groups
+        plot_seed_curves.plot_groups = lambda groups, out_png, **kw: seen.update(
+            {label: plot_seed_curves.legend_text(label, seeds, kw["unfinished"].get(label, 0))
+             for label, seeds in groups.items()})
+        self.addCleanup(setattr, plot_seed_curves, "plot_groups", original)
+        runs, _ = collect.read_runs(self.sweep)
+        plot_seed_curves.plot_runs(runs, os.path.join(self.tmp, "c.png"))
+        # a run without state.json (a_pasac_s10) counts as finished, one still evaluating as running
+        self.assertEqual(seen, {"a_pasac": "a_pasac (3 seeds, 1 still running)",
+                                "b_pidlag": "b_pidlag (3 seeds, 1 still running)"})
+
     def test_runs_without_train_folder_are_reported(self):
         self.standard_sweep()
         shutil.rmtree(os.path.join(self.sweep, "runs", "a_pasac_s2", "train"))
