@@ -12,6 +12,7 @@ usage: /usr/bin/python3 plots/episode_returns.py RUN_DIR [RUN_DIR ...]
   (an `eval.sh --out` folder)
 """
 import csv
+import math
 import os
 import statistics
 import sys
@@ -45,7 +46,7 @@ def read_episodes(path):
                 ret, steps = float(row["return"]), int(row["steps"])
             except (TypeError, ValueError):
                 raise EpisodeTableError(f"{path}:{line}: bad 'return' or 'steps' ({row['return']!r}, {row['steps']!r})")
-            if steps <= 0 or ret != ret or abs(ret) == float("inf"):
+            if steps <= 0 or not math.isfinite(ret):
                 raise EpisodeTableError(f"{path}:{line}: 'steps' must be positive and 'return' finite")
             groups.setdefault((row["controller"], row["density"]), []).append((ret, steps))
     if not groups:
@@ -56,13 +57,12 @@ def read_episodes(path):
 def tail_summary(episodes):
     """(avg reward, median return, bad episodes, lowest returns, avg reward without the lowest) of one group."""
     returns = [r for r, _ in episodes]
-    steps = sum(s for _, s in episodes)
     ordered = sorted(episodes)
-    worst = ordered[:WORST_SHOWN]
-    rest_steps = steps - sum(s for _, s in worst)
-    without = sum(r for r, _ in ordered[WORST_SHOWN:]) / rest_steps if rest_steps else float("nan")
-    return (sum(returns) / steps, statistics.median(returns), sum(r < LOW_RETURN for r in returns),
-            [r for r, _ in worst], without)
+    rest = ordered[WORST_SHOWN:]
+    rest_steps = sum(s for _, s in rest)
+    without = sum(r for r, _ in rest) / rest_steps if rest_steps else float("nan")
+    return (sum(returns) / sum(s for _, s in episodes), statistics.median(returns),
+            sum(r < LOW_RETURN for r in returns), [r for r, _ in ordered[:WORST_SHOWN]], without)
 
 
 def report(run_dirs):

@@ -80,6 +80,11 @@ class Run:
             raise CollectError(f"{path}: expected an object with a 'state' string")
         return state
 
+    def unfinished(self):
+        """True when the sweep tool's state.json says the run is not done (no state.json: taken as final)."""
+        state = self.state()
+        return bool(state) and state["state"] != "done"
+
     def train_dir(self):
         """Path of the run's training folder."""
         return os.path.join(self.path, "train")
@@ -199,8 +204,8 @@ def gather(sweep_dir):
     rows = []
     for run in runs:
         path = run.eval_csv()
-        state = run.state()
-        if state and state["state"] != "done":  # an evaluation under way or cut short has a partial eval.csv
+        if run.unfinished():  # an evaluation under way or cut short has a partial eval.csv
+            state = run.state()
             reason = f"not evaluated (state: {state['state']}"
             skipped.append((run.run_id, reason + (f": {state['reason']})" if state.get("reason") else ")")))
             continue

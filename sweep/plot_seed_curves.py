@@ -165,10 +165,11 @@ def plot_runs(runs, out_png, controllers=None, smooth_episodes=20):
             continue
         try:
             groups.setdefault(run.label, []).append(seed_curves(run.train_dir(), smooth_episodes))
-            if run.state().get("state", "done") != "done":  # no state.json: not a sweep's run, taken as final
-                unfinished[run.label] = unfinished.get(run.label, 0) + 1
         except (OSError, ValueError) as e:  # named relative to the run folder: the report lies beside it
             missing.append((run.run_id, str(e).replace(run.path + os.sep, "")))
+            continue
+        if run.unfinished():
+            unfinished[run.label] = unfinished.get(run.label, 0) + 1
     groups = {label: groups[label] for label in labels if label in groups}
     if groups:
         plot_groups(groups, out_png, unfinished=unfinished)
