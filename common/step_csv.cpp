@@ -7,9 +7,7 @@
 
 namespace lc {
 
-namespace {
-
-void put_number(std::string& out, double v) {
+void put_exact_number(std::string& out, double v) {
   if (std::isinf(v))
     out += v > 0 ? "inf" : "-inf";
   else if (std::isnan(v))
@@ -17,8 +15,6 @@ void put_number(std::string& out, double v) {
   else
     fmt::format_to(std::back_inserter(out), "{}", v);
 }
-
-}  // namespace
 
 std::string step_csv_header() {
   std::string h = "episode,seed,step,sim_time_s";
@@ -34,26 +30,26 @@ std::string step_csv_row(int episode, std::uint64_t seed, const Action& sent, co
   std::string out;
   out.reserve(400);
   fmt::format_to(std::back_inserter(out), "{},{},{},", episode, seed, r.episode_step);
-  put_number(out, r.sim_time_s);
+  put_exact_number(out, r.sim_time_s);
   for (double v : r.state) {
     out += ',';
-    put_number(out, v);
+    put_exact_number(out, v);
   }
   out += ',';
-  put_number(out, sent.accel_mps2);
+  put_exact_number(out, sent.accel_mps2);
   fmt::format_to(std::back_inserter(out), ",{},{},", sent.lane_change, r.lane_change_commanded);
-  put_number(out, r.accel_executed_mps2);
+  put_exact_number(out, r.accel_executed_mps2);
   fmt::format_to(std::back_inserter(out), ",{}", r.lane_change_executed ? 1 : 0);
   for (double v : {r.terms.r_lc, r.terms.r_spd, r.terms.r_dis, r.terms.r_collision, r.terms.r_jerk, r.reward, r.cost,
                    r.ttc_leader_s, r.ttc_follower_s}) {
     out += ',';
-    put_number(out, v);
+    put_exact_number(out, v);
   }
   fmt::format_to(std::back_inserter(out), ",{},{},{},{},{},", r.collided ? 1 : 0, r.terminated ? 1 : 0,
                  r.truncated ? 1 : 0, r.lane_change_allowed ? 1 : 0, r.ego_lane);
-  put_number(out, r.ego_pos_m);
+  put_exact_number(out, r.ego_pos_m);
   out += ',';
-  put_number(out, r.ego_speed_mps);
+  put_exact_number(out, r.ego_speed_mps);
   return out;
 }
 

@@ -9,6 +9,9 @@
 
 namespace lc {
 
+// Appends v to out exactly (the shortest text that reads back as the same double); inf, -inf and nan as such.
+void put_exact_number(std::string& out, double v);
+
 // The CSV header line (no newline), columns in the order step_csv_row writes them.
 std::string step_csv_header();
 

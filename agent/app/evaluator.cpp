@@ -20,6 +20,7 @@
 #include "env_client.hpp"
 #include "eval_metrics.hpp"
 #include "decision_phase.hpp"
+#include "eval_shields.hpp"
 #include "lane_change_shield.hpp"
 #include "longitudinal_shield.hpp"
 #include "policy.hpp"
@@ -98,33 +99,6 @@ class Evaluator {
   }
 
  private:
-  // The shield a policy acts with: its training shield; eval.lane_change_shield adds the default one to any policy.
-  // The shields one policy acts with.
-  struct Shields {
-    agent::ShieldSettings lane_change;                // applied to lane_change_allowed
-    agent::LongitudinalShieldSettings longitudinal;   // applied to the commanded acceleration
-  };
-
-  // The longitudinal shield a policy acts with: its training one; eval.longitudinal_shield gives one without it
-  // the config's (agent.longitudinal_shield_gap_m and _brake_mps2).
-  agent::LongitudinalShieldSettings longitudinal_shield_of(const agent::Policy& policy) const {
-    agent::LongitudinalShieldSettings shield = policy.driving().longitudinal_shield;
-    if (config_.eval.longitudinal_shield && !shield.enabled) {
-      shield = config_.agent.longitudinal_shield;
-      shield.enabled = true;
-    }
-    return shield;
-  }
-
-  agent::ShieldSettings shield_of(const agent::Policy& policy) const {
-    agent::ShieldSettings shield = policy.shield();
-    if (config_.eval.lane_change_shield && !shield.enabled) {
-      shield = agent::ShieldSettings{};
-      shield.enabled = true;
-    }
-    return shield;
-  }
-
   void connect() {
     if (options_.bridges.empty()) throw std::invalid_argument("no --bridge given");
     if (options_.controllers.empty()) throw std::invalid_argument("no controller given (--policy or --sumo-driver)");
@@ -140,13 +114,14 @@ class Evaluator {
         continue;
       }
       const agent::Policy policy = agent::Policy::load(c.policy_path);
-      const agent::ShieldSettings s = shield_of(policy);
+      const PolicyShields shields = eval_shields(config_, policy);
+      const agent::ShieldSettings& s = shields.lane_change;
       if (s.enabled)
         spdlog::info("{}: lane-change shield on (target-lane gaps >= {} m, TTCs >= {} s)", c.label, s.min_gap_m,
                      s.min_ttc_s);
       else
         spdlog::info("{}: lane-change shield off", c.label);
-      const agent::LongitudinalShieldSettings ls = longitudinal_shield_of(policy);
+      const agent::LongitudinalShieldSettings& ls = shields.longitudinal;
       if (ls.enabled)
         spdlog::info("{}: longitudinal shield on (speed bound: braking at {} m/s^2 matches the leader {} m behind it)",
                      c.label, ls.brake_mps2, ls.min_gap_m);
@@ -222,9 +197,7 @@ class Evaluator {
                     std::size_t stride, ThreadResult& out) {
     std::optional<agent::Policy> policy;
     if (!controller.policy_path.empty()) policy = agent::Policy::load(controller.policy_path);
-    const agent::ShieldSettings shield = policy ? shield_of(*policy) : agent::ShieldSettings{};
-    const agent::LongitudinalShieldSettings longitudinal = policy ? longitudinal_shield_of(*policy)
-                                                                  : agent::LongitudinalShieldSettings{};
+    const PolicyShields shields = policy ? eval_shields(config_, *policy) : PolicyShields{};
     for (auto j = static_cast<std::int64_t>(first); j < config_.eval.episodes && !stop_requested();
          j += static_cast<std::int64_t>(stride)) {
       ResetParams params;
@@ -241,7 +214,7 @@ class Evaluator {
       // An episode a bridge failure cuts short is run again from the start, with the same seed.
       while (!stop_requested()) {
         try {
-          if (run_episode(link, params, j, policy, {shield, longitudinal}, density, controller, out)) break;
+          if (run_episode(link, params, j, policy, shields, density, controller, out)) break;
         } catch (const EnvError& e) {
           if (!is_bridge_failure(e)) throw;
           spdlog::warn("bridge {} failed during episode {} (seed {}): {}; re-running the episode", link.address(), j,
@@ -255,7 +228,7 @@ class Evaluator {
 
   // Runs episode j to its end and records it; false when a stop was requested before it began.
   bool run_episode(BridgeLink& link, const ResetParams& params, std::int64_t j, std::optional<agent::Policy>& policy,
-                   const Shields& shields, double density, const EvalController& controller, ThreadResult& out) {
+                   const PolicyShields& shields, double density, const EvalController& controller, ThreadResult& out) {
     agent::Rng unused_rng(0);  // deterministic acting draws nothing
     out.traces.erase(j);
     const auto first = start_episode(link, params);

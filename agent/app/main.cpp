@@ -1,8 +1,9 @@
-// The agent program: `agent train`, `agent eval`, `agent watch`, `agent export`, `agent print-config`.
+// The agent program: `agent train`, `agent eval`, `agent watch`, `agent export`, `agent probe`, `agent print-config`.
 #include <CLI/CLI.hpp>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include <spdlog/spdlog.h>
@@ -10,6 +11,7 @@
 #include "blas_kernel.hpp"
 #include "evaluator.hpp"
 #include "pasac_agent.hpp"
+#include "policy_probe.hpp"
 #include "trainer.hpp"
 #include "watcher.hpp"
 
@@ -96,6 +98,28 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--checkpoint", checkpoint_path, "checkpoint file")->required();
   export_cmd->add_option("--out", policy_out, "policy file to write")->required();
 
+  // --- probe ---
+  auto* probe_cmd = app.add_subcommand(
+      "probe", "what a policy does on the states of an eval trace, or on one of them with entries swept over grids");
+  std::string probe_policy, probe_trace, probe_out;
+  int probe_episode_index = 0;        // episode of the trace
+  int probe_step = -1;                // step of the swept state (needed with --sweep)
+  std::vector<std::string> probe_sweep_texts;  // NAME=FROM:TO:COUNT, one per swept entry
+  std::vector<std::string> probe_overrides;  // NAME=VALUE, applied to every probed state
+  probe_cmd->add_option("--policy", probe_policy, "exported policy file (.lcp)")->required();
+  probe_cmd->add_option("--trace", probe_trace, "trace of agent eval (OUT/traces/<label>_d<density>.csv)")->required();
+  probe_cmd->add_option("--episode", probe_episode_index, "episode of the trace (default 0)");
+  probe_cmd->add_option("--step", probe_step, "with --sweep: the step of the episode whose state is swept");
+  probe_cmd->add_option("--sweep", probe_sweep_texts,
+                        "NAME=FROM:TO:COUNT: a state entry over an even grid, e.g. d_F0=5:80:76 (repeatable: every "
+                        "combination, the first sweep outermost)");
+  probe_cmd->add_option("--state", probe_overrides, "NAME=VALUE: set a state entry in every probed state (repeatable)");
+  probe_cmd->add_option("--out", probe_out, "CSV to write (default: standard output)");
+  std::string probe_config_path;       // the evaluation's config, for its [eval] shield keys
+  std::vector<std::string> probe_sets;  // the evaluation's --set overrides
+  probe_cmd->add_option("--config", probe_config_path, "the evaluation's TOML config (its [eval] shield keys are used)");
+  probe_cmd->add_option("--set", probe_sets, "the evaluation's overrides, e.g. --set eval.longitudinal_shield=true");
+
   // --- print-config ---
   auto* print_cmd = app.add_subcommand("print-config", "print the default config (every key documented)");
   std::string print_algorithm = "pasac_pidlag";
@@ -123,6 +147,42 @@ int main(int argc, char** argv) {
       auto agent = lc::agent::PasacAgent::load_checkpoint(checkpoint_path);
       agent->export_policy(policy_out);
       std::cout << "exported " << checkpoint_path << " -> " << policy_out << "\n";
+      return 0;
+    }
+    if (*probe_cmd) {
+      const TrainConfig config = load_config(probe_config_path, probe_sets);
+      validate(config);
+      auto policy = lc::agent::Policy::load(probe_policy);
+      const PolicyShields shields = eval_shields(config, policy);
+      auto episode = read_trace_episode(probe_trace, probe_episode_index);
+      for (auto& o : episode)
+        for (const auto& text : probe_overrides) apply_state_override(o.state, text);
+      std::vector<ProbeRow> rows;
+      if (!probe_sweep_texts.empty()) {
+        std::vector<StateSweep> sweeps;
+        for (const auto& text : probe_sweep_texts) sweeps.push_back(parse_state_sweep(text));
+        const auto at = std::find_if(episode.begin(), episode.end(), [&](const auto& o) { return o.step == probe_step; });
+        if (at == episode.end())
+          throw std::invalid_argument("--step " + std::to_string(probe_step) + ": episode " +
+                                      std::to_string(probe_episode_index) + " has steps 0 to " +
+                                      std::to_string(episode.back().step) + " (give --step with --sweep)");
+        rows = probe_sweeps(policy, shields, *at, sweeps);
+      } else {
+        if (probe_step >= 0) throw std::invalid_argument("--step is only used with --sweep");
+        rows = probe_episode(policy, shields, episode);
+        const ReplayAgreement a = replay_agreement(rows);
+        spdlog::info("{} steps of episode {}: largest |accel_sent - traced| {:.3g} m/s^2, lane change as traced on {}",
+                     a.rows, probe_episode_index, a.max_accel_diff_mps2, a.lane_change_matches);
+      }
+      std::ofstream file;
+      if (!probe_out.empty()) {
+        file.open(probe_out, std::ios::trunc);
+        if (!file) throw std::runtime_error("--out " + probe_out + ": cannot open for writing");
+      }
+      std::ostream& out = probe_out.empty() ? std::cout : file;
+      out << probe_csv_header() << "\n";
+      for (const auto& r : rows) out << probe_csv_row(r) << "\n";
+      if (!out) throw std::runtime_error("cannot write the probe CSV");
       return 0;
     }
     if (*watch_cmd) {

@@ -40,7 +40,6 @@ void CsvTable::write_row(const std::vector<std::string>& values) {
   out_ << join(values) << "\n" << std::flush;
 }
 
-namespace {
 std::vector<std::string> split_csv_line(const std::string& line) {
   std::vector<std::string> out;
   std::string field;
@@ -55,7 +54,6 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   out.push_back(field);
   return out;
 }
-}  // namespace
 
 CsvRows merge_csv_rows(const std::string& path, const std::vector<std::string>& columns, const CsvRows& new_rows,
                        std::size_t key_columns) {

@@ -29,6 +29,9 @@ class CsvTable {
 // Rows of a CSV table as strings.
 using CsvRows = std::vector<std::vector<std::string>>;
 
+// The fields of one CSV line (split at every comma; no quoting, as in every CSV the project writes).
+std::vector<std::string> split_csv_line(const std::string& line);
+
 // Merges new_rows into the CSV file at path (created when missing): old rows whose first key_columns
 // values equal a new row's are replaced, the others kept; written atomically (temporary file, rename).
 // Returns all rows now in the file. Throws std::runtime_error naming the file when its header differs.

@@ -1,5 +1,6 @@
 #include "policy.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -8,13 +9,14 @@
 namespace lc::agent {
 
 namespace {
-constexpr char kPolicyMagic[9] = "LCPOLICY";
-}
 
-HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>& ws, nn::Matrix<float>& input,
-                            const ObsNormalizer& normalizer, const HeadConstants& heads,
-                            std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng,
-                            int steps_to_decision) {
+constexpr char kPolicyMagic[9] = "LCPOLICY";
+
+// Checks raw_state, writes the actor's input (scaled state, phase input, a_ego hidden if the actor is blind to it)
+// and runs the actor on it: ws.output() holds its one output column.
+void run_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>& ws, nn::Matrix<float>& input,
+               const ObsNormalizer& normalizer, const HeadConstants& heads, std::span<const double> raw_state,
+               int steps_to_decision) {
   const auto dim = normalizer.size();
   if (static_cast<std::size_t>(actor.in_size()) != dim + static_cast<std::size_t>(phase_input_width(heads.phase_input)))
     throw std::invalid_argument("act: the actor has " + std::to_string(actor.in_size()) + " inputs, expected " +
@@ -31,6 +33,15 @@ HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>
   if (heads.phase_input != PhaseInput::kNone) input(static_cast<Eigen::Index>(dim), 0) = static_cast<float>(phase);
   if (!heads.actor_sees_accel && input.rows() > kAccelStateRow) input(kAccelStateRow, 0) = 0.0F;
   actor.forward(input, ws);
+}
+
+}  // namespace
+
+HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>& ws, nn::Matrix<float>& input,
+                            const ObsNormalizer& normalizer, const HeadConstants& heads,
+                            std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng,
+                            int steps_to_decision) {
+  run_actor(actor, ws, input, normalizer, heads, raw_state, steps_to_decision);
   return act_from_output<float>(ws.output().col(0), lane_change_allowed, deterministic, heads, rng);
 }
 
@@ -106,6 +117,17 @@ HybridAction Policy::act(std::span<const double> raw_state, bool lane_change_all
                          int steps_to_decision) {
   return act_with_actor(actor_, ws_, input_, normalizer_, heads_, raw_state, lane_change_allowed, deterministic, rng,
                         steps_to_decision);
+}
+
+ActorReading Policy::read(std::span<const double> raw_state, bool lane_change_allowed, int steps_to_decision) {
+  run_actor(actor_, ws_, input_, normalizer_, heads_, raw_state, steps_to_decision);
+  const auto out = ws_.output().col(0);
+  Rng unused_rng(0);  // deterministic acting draws nothing
+  ActorReading reading;
+  reading.deterministic = act_from_output<float>(out, lane_change_allowed, true, heads_, unused_rng);
+  reading.accel_log_std = std::clamp(static_cast<double>(out(1)), heads_.log_std_min, heads_.log_std_max);
+  reading.p_change = 1.0 / (1.0 + std::exp(static_cast<double>(out(2)) - static_cast<double>(out(3))));
+  return reading;
 }
 
 void Policy::set_actor_params(const nn::Vector<float>& params) {

@@ -22,6 +22,13 @@ HybridAction act_with_actor(const nn::Mlp<float>& actor, nn::MlpWorkspace<float>
                             std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng,
                             int steps_to_decision);
 
+// What the actor says about one state besides the action it takes (for probing a trained policy).
+struct ActorReading {
+  HybridAction deterministic;  // the action Policy::act takes with deterministic = true
+  double accel_log_std = 0.0;  // clamped log-std of the Gaussian u behind a_c (spread of the sampled acceleration)
+  double p_change = 0.0;       // softmax probability of a lane change before the mask (what it would do if allowed)
+};
+
 // The fields that version 2 of policy and checkpoint files adds, in file order: the lane-change shield
 // (enabled u8, min_gap_m, min_ttc_s f64) and actor_sees_accel (u8).
 void put_version2_fields(BinaryWriter& w, const ShieldSettings& shield, bool actor_sees_accel);
@@ -76,6 +83,9 @@ class Policy {
   // Throws std::invalid_argument on a wrong state length, a non-finite state value or a phase out of range.
   HybridAction act(std::span<const double> raw_state, bool lane_change_allowed, bool deterministic, Rng& rng,
                    int steps_to_decision = 0);
+
+  // The deterministic action and the heads' spread and lane-change probability for a raw state (same checks as act).
+  ActorReading read(std::span<const double> raw_state, bool lane_change_allowed, int steps_to_decision = 0);
 
   // Actor network.
   const nn::Mlp<float>& actor() const { return actor_; }

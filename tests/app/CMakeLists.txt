@@ -1,6 +1,6 @@
-# Unit tests of the agent program's pure parts: config, metrics, run files (no SUMO).
+# Unit tests of the agent program's pure parts: config, metrics, run files, the policy probe (no SUMO).
 add_executable(agent_app_tests train_config_test.cpp eval_metrics_test.cpp run_files_test.cpp lane_change_shield_test.cpp longitudinal_shield_test.cpp
-  watcher_test.cpp env_options_config_test.cpp training_density_test.cpp)
+  watcher_test.cpp env_options_config_test.cpp training_density_test.cpp policy_probe_test.cpp)
 target_link_libraries(agent_app_tests PRIVATE agent_app GTest::gtest_main project_warnings)
 target_compile_definitions(agent_app_tests PRIVATE LC_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
 gtest_discover_tests(agent_app_tests)

@@ -13,3 +13,6 @@ set_tests_properties(longitudinal_shield PROPERTIES LABELS "sumo;pipeline" TIMEO
 # Evaluation traces of every episode that ends in a collision, beyond the first eval.trace_episodes (label sumo).
 add_test(NAME eval_collision_traces COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_collision_traces.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(eval_collision_traces PROPERTIES LABELS "sumo;pipeline" TIMEOUT 400)
+# agent probe repeats a real evaluation trace exactly, sweeps state entries and refuses bad input (label sumo).
+add_test(NAME policy_probe COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/policy_probe.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(policy_probe PROPERTIES LABELS "sumo;pipeline" TIMEOUT 400)

@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# agent probe on a trace of real SUMO and bridges, through the launch scripts: given the policy that drove the
+# evaluation and the evaluation's keys, it repeats every traced action exactly (with an actuator lag, the actor blind
+# to a_ego and the evaluation's lane-change shield refusing changes); without those keys, or with another policy, it
+# does not; a sweep has one row per grid point with the rest of the state as traced; bad input is refused with a
+# message that names it.
+# Usage: policy_probe.sh BUILD_DIR
+set -euo pipefail
+build_dir="$1"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep
+agent="$build_dir/bin/agent"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# Two untrained policies (learning never starts), seeds 1 and 2.
+for seed in 1 2; do
+  "$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" \
+    --run-name "s$seed" --seed "$seed" --total-steps 200 --set agent.learning_starts=1000 --set agent.batch_size=32 \
+    --set agent.buffer_capacity=1000 --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]" \
+    --set env.time_limit_s=20 --set env.accel_lag_alpha=0.2 --set agent.actor_sees_accel=false \
+    >"$tmp/train_$seed.log" 2>&1 || { cat "$tmp/train_$seed.log" >&2; fail "training failed"; }
+done
+# The evaluation gives them the lane-change shield. (They brake to a stop, so a longitudinal shield would never cut:
+# tests/app/policy_probe_test.cpp covers that one.)
+shield=(--set eval.lane_change_shield=true)
+"$root/launch_scripts/eval.sh" --bridges 1 --no-sumo-driver --policy "p=$tmp/runs/s1/policy.lcp" --episodes 2 \
+  --densities 15 --out "$tmp/eval" --set eval.trace_episodes=2 --set env.time_limit_s=15 "${shield[@]}" >"$tmp/eval.log" 2>&1 \
+  || { cat "$tmp/eval.log" >&2; fail "evaluation failed"; }
+trace="$tmp/eval/traces/p_d15.csv"
+
+# Rows of episode 1 in the trace, and the probe's rows and agreement with it (largest |sent - traced|, lane changes
+# as traced).
+traced_rows=$(awk -F, 'NR > 1 && $1 == 1' "$trace" | wc -l)
+agreement() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+           { d = $col["accel_sent_mps2"] - $col["traced_accel_mps2"]; if (d < 0) d = -d; if (d > m) m = d
+             same += ($col["lane_change"] == $col["traced_lane_change"]); ++n }
+           END { printf "%d %.17g %d\n", n, m, same }' "$1"
+}
+"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 "${shield[@]}" --out "$tmp/own.csv"
+read -r rows max_diff same <<<"$(agreement "$tmp/own.csv")"
+echo "own policy: $rows probed steps of $traced_rows traced rows, largest difference $max_diff, lane changes as traced $same"
+[ "$rows" -eq $((traced_rows - 1)) ] || fail "probed $rows steps, the episode has $traced_rows observations"
+[ "$rows" -ge 50 ] || fail "episode 1 is too short ($rows steps) to be a test"
+[ "$max_diff" = 0 ] || fail "the probe does not repeat the traced accelerations (largest difference $max_diff)"
+[ "$same" -eq "$rows" ] || fail "the probe repeats $same of $rows traced lane changes"
+# The shield refused a lane change on some decision steps: the replay covers it.
+refusals=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+                    $col["steps_to_decision"] == 0 && $col["lane_change_allowed"] == 0 { ++n } END { print n + 0 }' \
+                    "$tmp/own.csv")
+echo "own policy: the shield refused the lane change on $refusals decision steps"
+[ "$refusals" -ge 1 ] || fail "the shield never acted: the replay does not cover it"
+"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --out "$tmp/unshielded.csv"
+read -r rows max_diff same <<<"$(agreement "$tmp/unshielded.csv")"
+echo "own policy without the evaluation's shield keys: largest difference $max_diff, lane changes as traced $same"
+awk -v d="$max_diff" -v same="$same" -v rows="$rows" 'BEGIN { exit !(d > 0.01 || same < rows) }' \
+  || fail "the probe repeats the shielded trace without the shields"
+
+"$agent" probe --policy "$tmp/runs/s2/policy.lcp" --trace "$trace" --episode 1 "${shield[@]}" --out "$tmp/other.csv"
+read -r rows max_diff same <<<"$(agreement "$tmp/other.csv")"
+echo "other policy: largest difference $max_diff"
+awk -v d="$max_diff" 'BEGIN { exit !(d > 0.01) }' || fail "another policy repeats the trace (largest difference $max_diff)"
+
+# Sweeps of d_F0 and d_R1 at step 40 with a_ego set: one row per grid point, d_F0 outermost, the rest as traced.
+"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --step 40 --sweep d_F0=5:80:16 \
+  --sweep d_R1=0:50:3 --state a_ego=0.25 --out "$tmp/sweep.csv"
+# The entries the sweep leaves alone, from the trace (v_F1 d_F1 v_R1 v_F0 v_R0 d_R0 v_ego) and from each probe row.
+kept=$(awk -F, 'NR > 1 && $1 == 1 && $3 == 40 { print $5","$6","$7","$9","$11","$12","$13 }' "$trace")
+awk -F, -v kept="$kept" '
+  NR == 1 { next }
+  { ++n; want_gap = 5 + 5 * int((n - 1) / 3); want_rear = 25 * ((n - 1) % 3)
+    if ($1 != 40 || $7 != want_gap || $5 != want_rear || $11 != 0.25) { print "row " n ": " $0; bad = 1 }
+    if ($2","$3","$4","$6","$8","$9","$10 != kept) { print "row " n " changes an entry it does not sweep"; bad = 1 } }
+  END { if (n != 48) { print n " rows, expected 16 x 3"; bad = 1 } exit bad }' "$tmp/sweep.csv" \
+  || fail "the sweep's rows are not the grid over the traced state"
+
+# Bad input: each refused with a message naming it, exit status 1.
+refused() {
+  local want="$1"; shift
+  if "$agent" probe "$@" >"$tmp/refused.log" 2>&1; then fail "accepted: $*"; fi
+  grep -q -- "$want" "$tmp/refused.log" || { cat "$tmp/refused.log" >&2; fail "the message for '$*' does not say '$want'"; }
+}
+refused "no rows of episode 7" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 7
+refused "unknown state entry 'gap'" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --step 3 --sweep gap=1:2:3
+refused "has steps 0 to" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --step 99999 --sweep d_F0=1:2:3
+refused "only used with --sweep" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --step 3
+refused "not a finite number" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --state v_ego=nan
+refused "$tmp/eval/eval.csv: no column" --policy "$tmp/runs/s1/policy.lcp" --trace "$tmp/eval/eval.csv"
+refused "longitudinal_shield_gap_m must be finite" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" \
+  --set agent.longitudinal_shield_gap_m=-1
+refused "wrong magic (expected .LCPOLICY." --policy "$trace" --trace "$trace"
+echo "policy probe test passed"
