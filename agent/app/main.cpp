@@ -171,8 +171,9 @@ int main(int argc, char** argv) {
         if (probe_step >= 0) throw std::invalid_argument("--step is only used with --sweep");
         rows = probe_episode(policy, shields, episode);
         const ReplayAgreement a = replay_agreement(rows);
-        spdlog::info("{} steps of episode {}: largest |accel_sent - traced| {:.3g} m/s^2, lane change as traced on {}",
-                     a.rows, probe_episode_index, a.max_accel_diff_mps2, a.lane_change_matches);
+        // On standard error: the CSV may go to standard output.
+        std::cerr << fmt::format("{} steps of episode {}: largest |accel_sent - traced| {:.3g} m/s^2, lane change as "
+                                 "traced on {}\n", a.rows, probe_episode_index, a.max_accel_diff_mps2, a.lane_change_matches);
       }
       std::ofstream file;
       if (!probe_out.empty()) {

@@ -46,6 +46,9 @@ echo "own policy: $rows probed steps of $traced_rows traced rows, largest differ
 [ "$rows" -ge 50 ] || fail "episode 1 is too short ($rows steps) to be a test"
 [ "$max_diff" = 0 ] || fail "the probe does not repeat the traced accelerations (largest difference $max_diff)"
 [ "$same" -eq "$rows" ] || fail "the probe repeats $same of $rows traced lane changes"
+# Without --out the table goes to standard output, the summary line to standard error.
+"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 "${shield[@]}" 2>/dev/null \
+  | cmp -s - "$tmp/own.csv" || fail "the table on standard output differs from the --out file"
 # The shield refused a lane change on some decision steps: the replay covers it.
 refusals=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
                     $col["steps_to_decision"] == 0 && $col["lane_change_allowed"] == 0 { ++n } END { print n + 0 }' \
