@@ -108,7 +108,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> probe_overrides;  // NAME=VALUE, applied to every probed state
   probe_cmd->add_option("--policy", probe_policy, "exported policy file (.lcp)")->required();
   probe_cmd->add_option("--trace", probe_trace, "trace of agent eval (OUT/traces/<label>_d<density>.csv)")->required();
-  probe_cmd->add_option("--episode", probe_episode_index, "episode of the trace (default 0)");
+  bool probe_all_episodes = false;    // replay every episode of the trace
+  const auto* probe_episode_given =
+      probe_cmd->add_option("--episode", probe_episode_index, "episode of the trace (default 0)");
+  probe_cmd->add_flag("--all-episodes", probe_all_episodes, "replay every episode of the trace (not with --sweep)");
   probe_cmd->add_option("--step", probe_step, "with --sweep: the step of the episode whose state is swept");
   probe_cmd->add_option("--sweep", probe_sweep_texts,
                         "NAME=FROM:TO:COUNT: a state entry over an even grid, e.g. d_F0=5:80:76 (repeatable: every "
@@ -154,13 +157,21 @@ int main(int argc, char** argv) {
       validate(config);
       auto policy = lc::agent::Policy::load(probe_policy);
       const PolicyShields shields = eval_shields(config, policy);
-      auto episode = read_trace_episode(probe_trace, probe_episode_index);
-      for (auto& o : episode)
-        for (const auto& text : probe_overrides) apply_state_override(o.state, text);
+      if (probe_all_episodes && (!probe_sweep_texts.empty() || probe_episode_given->count() > 0))
+        throw std::invalid_argument("--all-episodes replays every episode: give it without --episode and --sweep");
+      TraceEpisodes episodes;
+      if (probe_all_episodes)
+        episodes = read_trace(probe_trace);
+      else
+        episodes[probe_episode_index] = read_trace_episode(probe_trace, probe_episode_index);
+      for (auto& [_, episode] : episodes)
+        for (auto& o : episode)
+          for (const auto& text : probe_overrides) apply_state_override(o.state, text);
       std::vector<ProbeRow> rows;
       if (!probe_sweep_texts.empty()) {
         std::vector<StateSweep> sweeps;
         for (const auto& text : probe_sweep_texts) sweeps.push_back(parse_state_sweep(text));
+        const auto& episode = episodes.begin()->second;
         const auto at = std::find_if(episode.begin(), episode.end(), [&](const auto& o) { return o.step == probe_step; });
         if (at == episode.end())
           throw std::invalid_argument("--step " + std::to_string(probe_step) + ": episode " +
@@ -169,11 +180,17 @@ int main(int argc, char** argv) {
         rows = probe_sweeps(policy, shields, *at, sweeps);
       } else {
         if (probe_step >= 0) throw std::invalid_argument("--step is only used with --sweep");
-        rows = probe_episode(policy, shields, episode);
+        for (const auto& [_, episode] : episodes) {
+          auto more = probe_episode(policy, shields, episode);
+          rows.insert(rows.end(), more.begin(), more.end());
+        }
         const ReplayAgreement a = replay_agreement(rows);
         // On standard error: the CSV may go to standard output.
-        std::cerr << fmt::format("{} steps of episode {}: largest |accel_sent - traced| {:.3g} m/s^2, lane change as "
-                                 "traced on {}\n", a.rows, probe_episode_index, a.max_accel_diff_mps2, a.lane_change_matches);
+        std::cerr << fmt::format("{} steps of {} episode(s): largest |accel_sent - traced| {:.3g} m/s^2, lane change as "
+                                 "traced on {}; the longitudinal shield cut the actor's acceleration by more than "
+                                 "{:g} m/s^2 on {}\n",
+                                 a.rows, episodes.size(), a.max_accel_diff_mps2, a.lane_change_matches, kLargeCutMps2,
+                                 a.large_cuts);
       }
       std::ofstream file;
       if (!probe_out.empty()) {

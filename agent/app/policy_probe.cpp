@@ -43,12 +43,14 @@ double finite_number(const std::string& text, const std::string& what) {
 }
 
 // The policy on one state with the trace's flag and step, as eval's run_episode acts.
-ProbeRow probe_state(agent::Policy& policy, const PolicyShields& shields, int step, const std::array<double, kStateDim>& state, bool bridge_allowed) {
+ProbeRow probe_state(agent::Policy& policy, const PolicyShields& shields, int episode, int step,
+                     const std::array<double, kStateDim>& state, bool bridge_allowed) {
   StepResult obs;
   obs.state = state;
   obs.lane_change_allowed = bridge_allowed;
   obs.episode_step = step;
   ProbeRow row;
+  row.episode = episode;
   row.step = step;
   row.state = state;
   row.steps_to_decision = steps_to_decision(obs);
@@ -61,7 +63,7 @@ ProbeRow probe_state(agent::Policy& policy, const PolicyShields& shields, int st
 
 }  // namespace
 
-std::vector<TraceObservation> read_trace_episode(const std::string& path, int episode) {
+TraceEpisodes read_trace(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open the trace");
   std::string line;
@@ -78,7 +80,7 @@ std::vector<TraceObservation> read_trace_episode(const std::string& path, int ep
   std::array<std::size_t, kStateDim> state_cols{};
   for (int i = 0; i < kStateDim; ++i) state_cols[static_cast<std::size_t>(i)] = column(kStateNames[static_cast<std::size_t>(i)]);
 
-  std::vector<TraceObservation> out;
+  TraceEpisodes episodes;
   for (int line_no = 2; std::getline(in, line); ++line_no) {
     if (line.empty()) continue;
     const auto f = split_csv_line(line);
@@ -86,12 +88,14 @@ std::vector<TraceObservation> read_trace_episode(const std::string& path, int ep
     if (f.size() != names.size())
       throw std::runtime_error(where + ": " + std::to_string(f.size()) + " fields, the header has " +
                                std::to_string(names.size()));
-    if (f[episode_col] != std::to_string(episode)) continue;
     TraceObservation o;
+    o.episode = static_cast<int>(finite_number(f[episode_col], where + " episode"));
     o.step = static_cast<int>(finite_number(f[step_col], where + " step"));
+    auto& out = episodes[o.episode];
     if (!out.empty() && o.step != out.back().step + 1)
-      throw std::runtime_error(where + ": step " + std::to_string(o.step) + " follows step " +
-                               std::to_string(out.back().step) + " (the episode's rows must be consecutive)");
+      throw std::runtime_error(where + ": step " + std::to_string(o.step) + " of episode " + std::to_string(o.episode) +
+                               " follows step " + std::to_string(out.back().step) +
+                               " (an episode's rows must be consecutive)");
     for (int i = 0; i < kStateDim; ++i) {
       const auto k = static_cast<std::size_t>(i);
       o.state[k] = finite_number(f[state_cols[k]], where + " " + kStateNames[k]);
@@ -103,8 +107,19 @@ std::vector<TraceObservation> read_trace_episode(const std::string& path, int ep
     }
     out.push_back(o);
   }
-  if (out.empty()) throw std::runtime_error(path + ": no rows of episode " + std::to_string(episode));
-  return out;
+  if (episodes.empty()) throw std::runtime_error(path + ": no rows (a trace holds at least one episode)");
+  return episodes;
+}
+
+std::vector<TraceObservation> read_trace_episode(const std::string& path, int episode) {
+  auto episodes = read_trace(path);
+  const auto it = episodes.find(episode);
+  if (it == episodes.end()) {
+    std::string held;
+    for (const auto& [e, _] : episodes) held += (held.empty() ? "" : " ") + std::to_string(e);
+    throw std::runtime_error(path + ": no rows of episode " + std::to_string(episode) + " (it holds episodes " + held + ")");
+  }
+  return std::move(it->second);
 }
 
 StateSweep parse_state_sweep(const std::string& text) {
@@ -139,7 +154,7 @@ std::vector<ProbeRow> probe_episode(agent::Policy& policy, const PolicyShields& 
   std::vector<ProbeRow> rows;
   for (std::size_t i = 0; i + 1 < episode.size(); ++i) {
     const auto& o = episode[i];
-    ProbeRow row = probe_state(policy, shields, o.step, o.state, o.lane_change_allowed);
+    ProbeRow row = probe_state(policy, shields, o.episode, o.step, o.state, o.lane_change_allowed);
     row.traced_accel_mps2 = o.traced_accel_mps2;
     row.traced_lane_change = o.traced_lane_change;
     rows.push_back(row);
@@ -165,7 +180,7 @@ std::vector<ProbeRow> probe_sweeps(agent::Policy& policy, const PolicyShields& s
     auto state = at.state;
     for (std::size_t i = 0; i < sweeps.size(); ++i)
       state[static_cast<std::size_t>(sweeps[i].index)] = sweeps[i].values[at_value[i]];
-    rows.push_back(probe_state(policy, shields, at.step, state, at.lane_change_allowed));
+    rows.push_back(probe_state(policy, shields, at.episode, at.step, state, at.lane_change_allowed));
     std::size_t i = sweeps.size();
     while (i > 0 && ++at_value[i - 1] == sweeps[i - 1].values.size()) at_value[--i] = 0;
     if (i == 0) return rows;
@@ -179,12 +194,13 @@ ReplayAgreement replay_agreement(const std::vector<ProbeRow>& rows) {
     ++a.rows;
     a.max_accel_diff_mps2 = std::max(a.max_accel_diff_mps2, std::abs(r.accel_sent_mps2 - r.traced_accel_mps2));
     if (r.reading.deterministic.lane_change == r.traced_lane_change) ++a.lane_change_matches;
+    if (r.reading.deterministic.accel_mps2 - r.accel_sent_mps2 > kLargeCutMps2) ++a.large_cuts;
   }
   return a;
 }
 
 std::string probe_csv_header() {
-  std::string h = "step";
+  std::string h = "episode,step";
   for (const char* name : kStateNames) h += std::string(",") + name;
   h += ",steps_to_decision,lane_change_allowed,accel_actor_mps2,accel_log_std,p_change,lane_change,accel_sent_mps2"
        ",traced_accel_mps2,traced_lane_change";
@@ -192,7 +208,7 @@ std::string probe_csv_header() {
 }
 
 std::string probe_csv_row(const ProbeRow& row) {
-  std::string out = std::to_string(row.step);
+  std::string out = std::to_string(row.episode) + "," + std::to_string(row.step);
   for (double v : row.state) {
     out += ',';
     put_exact_number(out, v);

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@ namespace lc::app {
 
 // One observation of a trace (a row of agent eval's traces/<label>_d<density>.csv) and what was sent from it.
 struct TraceObservation {
+  int episode = 0;                          // episode index of the trace
   int step = 0;                             // episode step of the observation (0: the reset)
   std::array<double, kStateDim> state{};    // raw state, StateIndex order
   bool lane_change_allowed = false;         // the bridge's flag: the action sent from here is a decision
@@ -23,8 +25,12 @@ struct TraceObservation {
   int traced_lane_change = -1;              // lane change sent from here (-1: last row)
 };
 
-// The observations of one episode of a trace file, in step order. Throws std::runtime_error naming the file and the
-// problem (unreadable, a missing column, a bad number, no such episode, steps out of order).
+// Every episode of a trace file, by episode index, each in step order.
+using TraceEpisodes = std::map<int, std::vector<TraceObservation>>;
+// Reads a trace file; throws std::runtime_error naming the file and the problem (unreadable, a missing column, a bad
+// number, an episode's steps out of order, no rows).
+TraceEpisodes read_trace(const std::string& path);
+// The observations of one episode of a trace file, in step order (as read_trace; also throws when it is missing).
 std::vector<TraceObservation> read_trace_episode(const std::string& path, int episode);
 
 // One state entry swept over an even grid.
@@ -41,6 +47,7 @@ void apply_state_override(std::array<double, kStateDim>& state, const std::strin
 
 // What the policy does on one probed state.
 struct ProbeRow {
+  int episode = 0;                        // episode index of the trace
   int step = 0;                           // episode step of the state
   std::array<double, kStateDim> state{};  // the state the actor was given
   int steps_to_decision = 0;              // the phase of the step (0: a decision step)
@@ -60,11 +67,15 @@ std::vector<ProbeRow> probe_episode(agent::Policy& policy, const PolicyShields& 
 std::vector<ProbeRow> probe_sweeps(agent::Policy& policy, const PolicyShields& shields, const TraceObservation& at,
                                    const std::vector<StateSweep>& sweeps);
 
-// The largest |accel_sent - traced| and the traced lane changes the probe repeats, over rows with a traced action.
+// A cut of the longitudinal shield counted as large, m/s^2 (the actor's acceleration minus the one sent).
+inline constexpr double kLargeCutMps2 = 1.0;
+
+// How a replay compares with its trace, over rows with a traced action.
 struct ReplayAgreement {
-  int rows = 0;                   // rows with a traced action
-  double max_accel_diff_mps2 = 0.0;
-  int lane_change_matches = 0;    // rows where the probe's lane change equals the traced one
+  int rows = 0;                      // rows with a traced action
+  double max_accel_diff_mps2 = 0.0;  // largest |accel_sent - traced|, m/s^2
+  int lane_change_matches = 0;       // rows where the probe's lane change equals the traced one
+  int large_cuts = 0;                // rows where the shield cut the actor's acceleration by more than kLargeCutMps2
 };
 ReplayAgreement replay_agreement(const std::vector<ProbeRow>& rows);
 

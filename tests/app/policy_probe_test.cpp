@@ -63,6 +63,7 @@ TEST(PolicyProbe, ReadsOneEpisodeWithTheActionSentFromEachObservation) {
   ASSERT_EQ(episode.size(), 3U);
   for (int step = 0; step < 3; ++step) {
     const auto& o = episode[static_cast<std::size_t>(step)];
+    EXPECT_EQ(o.episode, 1);
     EXPECT_EQ(o.step, step);
     EXPECT_EQ(o.state, observation(step, 40.0 + step + 0.1, -2.0 + step, false).state);  // exact round trip
     EXPECT_EQ(o.lane_change_allowed, step % 2 == 0);
@@ -74,6 +75,13 @@ TEST(PolicyProbe, ReadsOneEpisodeWithTheActionSentFromEachObservation) {
   EXPECT_EQ(episode[1].traced_lane_change, 1);
   EXPECT_TRUE(std::isnan(episode[2].traced_accel_mps2));
   EXPECT_EQ(episode[2].traced_lane_change, -1);
+  // Every episode at once, each with its own last row.
+  const auto all = read_trace(path);
+  ASSERT_EQ(all.size(), 2U);
+  EXPECT_EQ(all.at(0).size(), 3U);
+  EXPECT_EQ(all.at(0)[1].traced_accel_mps2, -2.0 / 3.0);
+  EXPECT_EQ(all.at(0)[2].traced_lane_change, -1);
+  EXPECT_EQ(all.at(1)[0].state, episode[0].state);
 }
 
 // The message of the std::exception f throws ("" when it throws none).
@@ -90,7 +98,8 @@ std::string error_of(F f) {
 TEST(PolicyProbe, BadTracesAreNamed) {
   const std::string good = two_episode_trace();
   const auto path = write_temp("probe_bad.csv", good);
-  EXPECT_NE(error_of([&] { read_trace_episode(path, 5); }).find("no rows of episode 5"), std::string::npos);
+  EXPECT_NE(error_of([&] { read_trace_episode(path, 5); }).find("no rows of episode 5 (it holds episodes 0 1)"),
+            std::string::npos);
   EXPECT_NE(error_of([&] { read_trace_episode(path + ".missing", 0); }).find("cannot open"), std::string::npos);
 
   std::string cut = good.substr(0, good.size() - 30) + "\n";  // the last row loses its last fields
@@ -177,6 +186,7 @@ TEST(PolicyProbe, EpisodeReplayActsAsEvaluationDoes) {
   const ReplayAgreement a = replay_agreement(rows);
   EXPECT_EQ(a.rows, 2);
   EXPECT_EQ(a.lane_change_matches, 1);
+  EXPECT_EQ(a.large_cuts, 2);  // an ego at 18 m/s 60 m and 3 m behind a stopped leader
   EXPECT_NEAR(a.max_accel_diff_mps2, std::abs(0.5 - rows[1].accel_sent_mps2), 1e-12);
   EXPECT_GT(a.max_accel_diff_mps2, 1.0);
 }
@@ -235,7 +245,7 @@ TEST(PolicyProbe, CsvRowsMatchTheHeader) {
   for (const auto& r : rows) {
     const auto f = split_csv_line(probe_csv_row(r));
     ASSERT_EQ(f.size(), header.size());
-    EXPECT_EQ(std::stod(f[1 + kDF0]), r.state[kDF0]);
+    EXPECT_EQ(std::stod(f[2 + kDF0]), r.state[kDF0]);  // after episode and step
     EXPECT_EQ(f.back(), "");  // no traced action
   }
 }

@@ -61,6 +61,16 @@ echo "own policy without the evaluation's shield keys: largest difference $max_d
 awk -v d="$max_diff" -v same="$same" -v rows="$rows" 'BEGIN { exit !(d > 0.01 || same < rows) }' \
   || fail "the probe repeats the shielded trace without the shields"
 
+# Every episode at once: each episode's rows but its last, in trace order, all repeated.
+"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --all-episodes "${shield[@]}" --out "$tmp/all.csv"
+read -r rows max_diff same <<<"$(agreement "$tmp/all.csv")"
+all_traced=$(awk 'NR > 1' "$trace" | wc -l)
+echo "all episodes: $rows probed steps of $all_traced traced rows in 2 episodes, largest difference $max_diff"
+[ "$rows" -eq $((all_traced - 2)) ] && [ "$max_diff" = 0 ] && [ "$same" -eq "$rows" ] \
+  || fail "--all-episodes does not repeat both episodes"
+[ "$(awk -F, 'NR > 1 { print $1 }' "$tmp/all.csv" | uniq | tr '\n' ' ')" = "0 1 " ] \
+  || fail "--all-episodes rows are not episode 0 then episode 1"
+
 "$agent" probe --policy "$tmp/runs/s2/policy.lcp" --trace "$trace" --episode 1 "${shield[@]}" --out "$tmp/other.csv"
 read -r rows max_diff same <<<"$(agreement "$tmp/other.csv")"
 echo "other policy: largest difference $max_diff"
@@ -74,8 +84,8 @@ kept=$(awk -F, 'NR > 1 && $1 == 1 && $3 == 40 { print $5","$6","$7","$9","$11","
 awk -F, -v kept="$kept" '
   NR == 1 { next }
   { ++n; want_gap = 5 + 5 * int((n - 1) / 3); want_rear = 25 * ((n - 1) % 3)
-    if ($1 != 40 || $7 != want_gap || $5 != want_rear || $11 != 0.25) { print "row " n ": " $0; bad = 1 }
-    if ($2","$3","$4","$6","$8","$9","$10 != kept) { print "row " n " changes an entry it does not sweep"; bad = 1 } }
+    if ($1 != 1 || $2 != 40 || $8 != want_gap || $6 != want_rear || $12 != 0.25) { print "row " n ": " $0; bad = 1 }
+    if ($3","$4","$5","$7","$9","$10","$11 != kept) { print "row " n " changes an entry it does not sweep"; bad = 1 } }
   END { if (n != 48) { print n " rows, expected 16 x 3"; bad = 1 } exit bad }' "$tmp/sweep.csv" \
   || fail "the sweep's rows are not the grid over the traced state"
 
@@ -88,6 +98,7 @@ refused() {
 refused "no rows of episode 7" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 7
 refused "unknown state entry 'gap'" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --step 3 --sweep gap=1:2:3
 refused "has steps 0 to" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --step 99999 --sweep d_F0=1:2:3
+refused "give it without --episode" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --all-episodes --episode 1
 refused "only used with --sweep" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --step 3
 refused "not a finite number" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --state v_ego=nan
 refused "$tmp/eval/eval.csv: no column" --policy "$tmp/runs/s1/policy.lcp" --trace "$tmp/eval/eval.csv"

@@ -10,7 +10,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import plot_probe  # noqa: E402
 
 STATE = ["v_F1", "d_F1", "v_R1", "d_R1", "v_F0", "d_F0", "v_R0", "d_R0", "v_ego", "a_ego"]
-HEADER = (["step"] + STATE + ["steps_to_decision", "lane_change_allowed", "accel_actor_mps2", "accel_log_std",
+HEADER = (["episode", "step"] + STATE + ["steps_to_decision", "lane_change_allowed", "accel_actor_mps2", "accel_log_std",
                               "p_change", "lane_change", "accel_sent_mps2", "traced_accel_mps2", "traced_lane_change"])
 
 
@@ -21,7 +21,7 @@ def write_table(path, points):
         for d_f0, d_r1, accel, p_change in points:
             state = {name: 10.0 for name in STATE}
             state.update(d_F0=d_f0, d_R1=d_r1)
-            row = [330] + [state[n] for n in STATE] + [0, 1, accel, -1.0, p_change, 0, accel, "", ""]
+            row = [38, 330] + [state[n] for n in STATE] + [0, 1, accel, -1.0, p_change, 0, accel, "", ""]
             f.write(",".join(str(v) for v in row) + "\n")
     return path
 
