@@ -2,7 +2,7 @@
 find_package(toml11 REQUIRED)
 find_package(CLI11 REQUIRED)
 add_library(agent_app STATIC train_config.cpp run_files.cpp eval_metrics.cpp stop_signal.cpp bridge_link.cpp checkpoint_writer.cpp
-            trainer.cpp evaluator.cpp watcher.cpp policy_probe.cpp)
+            trainer.cpp evaluator.cpp watcher.cpp policy_probe.cpp probe_command.cpp)
 target_include_directories(agent_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(agent_app PUBLIC agent_core lc_common toml11::toml11 spdlog::spdlog Threads::Threads
                       PRIVATE project_warnings)

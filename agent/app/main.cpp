@@ -3,7 +3,6 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include <spdlog/spdlog.h>
@@ -11,7 +10,7 @@
 #include "blas_kernel.hpp"
 #include "evaluator.hpp"
 #include "pasac_agent.hpp"
-#include "policy_probe.hpp"
+#include "probe_command.hpp"
 #include "trainer.hpp"
 #include "watcher.hpp"
 
@@ -101,27 +100,21 @@ int main(int argc, char** argv) {
   // --- probe ---
   auto* probe_cmd = app.add_subcommand(
       "probe", "what a policy does on the states of an eval trace, or on one of them with entries swept over grids");
-  std::string probe_policy, probe_trace, probe_out;
-  int probe_episode_index = 0;        // episode of the trace
-  int probe_step = -1;                // step of the swept state (needed with --sweep)
-  std::vector<std::string> probe_sweep_texts;  // NAME=FROM:TO:COUNT, one per swept entry
-  std::vector<std::string> probe_overrides;  // NAME=VALUE, applied to every probed state
-  probe_cmd->add_option("--policy", probe_policy, "exported policy file (.lcp)")->required();
-  probe_cmd->add_option("--trace", probe_trace, "trace of agent eval (OUT/traces/<label>_d<density>.csv)")->required();
-  bool probe_all_episodes = false;    // replay every episode of the trace
-  const auto* probe_episode_given =
-      probe_cmd->add_option("--episode", probe_episode_index, "episode of the trace (default 0)");
-  probe_cmd->add_flag("--all-episodes", probe_all_episodes, "replay every episode of the trace (not with --sweep)");
-  probe_cmd->add_option("--step", probe_step, "with --sweep: the step of the episode whose state is swept");
-  probe_cmd->add_option("--sweep", probe_sweep_texts,
+  ProbeOptions probe_options;
+  int probe_episode = 0, probe_step = 0;
+  probe_cmd->add_option("--policy", probe_options.policy_path, "exported policy file (.lcp)")->required();
+  probe_cmd->add_option("--trace", probe_options.trace_path, "trace of agent eval (OUT/traces/<label>_d<density>.csv)")
+      ->required();
+  auto* probe_episode_opt = probe_cmd->add_option("--episode", probe_episode, "episode of the trace (default 0)");
+  probe_cmd->add_flag("--all-episodes", probe_options.all_episodes, "replay every episode of the trace (not with --sweep)");
+  auto* probe_step_opt = probe_cmd->add_option("--step", probe_step, "with --sweep: the step of the episode whose state is swept");
+  probe_cmd->add_option("--sweep", probe_options.sweeps,
                         "NAME=FROM:TO:COUNT: a state entry over an even grid, e.g. d_F0=5:80:76 (repeatable: every "
                         "combination, the first sweep outermost)");
-  probe_cmd->add_option("--state", probe_overrides, "NAME=VALUE: set a state entry in every probed state (repeatable)");
-  probe_cmd->add_option("--out", probe_out, "CSV to write (default: standard output)");
-  std::string probe_config_path;       // the evaluation's config, for its [eval] shield keys
-  std::vector<std::string> probe_sets;  // the evaluation's --set overrides
-  probe_cmd->add_option("--config", probe_config_path, "the evaluation's TOML config (its [eval] shield keys are used)");
-  probe_cmd->add_option("--set", probe_sets, "the evaluation's overrides, e.g. --set eval.longitudinal_shield=true");
+  probe_cmd->add_option("--state", probe_options.overrides, "NAME=VALUE: set a state entry in every probed state (repeatable)");
+  probe_cmd->add_option("--out", probe_options.out_path, "CSV to write (default: standard output)");
+  probe_cmd->add_option("--config", probe_options.config_path, "the evaluation's TOML config (its [eval] shield keys are used)");
+  probe_cmd->add_option("--set", probe_options.sets, "the evaluation's overrides, e.g. --set eval.longitudinal_shield=true");
 
   // --- print-config ---
   auto* print_cmd = app.add_subcommand("print-config", "print the default config (every key documented)");
@@ -153,55 +146,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*probe_cmd) {
-      const TrainConfig config = load_config(probe_config_path, probe_sets);
-      validate(config);
-      auto policy = lc::agent::Policy::load(probe_policy);
-      const PolicyShields shields = eval_shields(config, policy);
-      if (probe_all_episodes && (!probe_sweep_texts.empty() || probe_episode_given->count() > 0))
-        throw std::invalid_argument("--all-episodes replays every episode: give it without --episode and --sweep");
-      TraceEpisodes episodes;
-      if (probe_all_episodes)
-        episodes = read_trace(probe_trace);
-      else
-        episodes[probe_episode_index] = read_trace_episode(probe_trace, probe_episode_index);
-      for (auto& [_, episode] : episodes)
-        for (auto& o : episode)
-          for (const auto& text : probe_overrides) apply_state_override(o.state, text);
-      std::vector<ProbeRow> rows;
-      if (!probe_sweep_texts.empty()) {
-        std::vector<StateSweep> sweeps;
-        for (const auto& text : probe_sweep_texts) sweeps.push_back(parse_state_sweep(text));
-        const auto& episode = episodes.begin()->second;
-        const auto at = std::find_if(episode.begin(), episode.end(), [&](const auto& o) { return o.step == probe_step; });
-        if (at == episode.end())
-          throw std::invalid_argument("--step " + std::to_string(probe_step) + ": episode " +
-                                      std::to_string(probe_episode_index) + " has steps 0 to " +
-                                      std::to_string(episode.back().step) + " (give --step with --sweep)");
-        rows = probe_sweeps(policy, shields, *at, sweeps);
-      } else {
-        if (probe_step >= 0) throw std::invalid_argument("--step is only used with --sweep");
-        for (const auto& [_, episode] : episodes) {
-          auto more = probe_episode(policy, shields, episode);
-          rows.insert(rows.end(), more.begin(), more.end());
-        }
-        const ReplayAgreement a = replay_agreement(rows);
-        // On standard error: the CSV may go to standard output.
-        std::cerr << fmt::format("{} steps of {} episode(s): largest |accel_sent - traced| {:.3g} m/s^2, lane change as "
-                                 "traced on {}; the longitudinal shield cut the actor's acceleration by more than "
-                                 "{:g} m/s^2 on {}\n",
-                                 a.rows, episodes.size(), a.max_accel_diff_mps2, a.lane_change_matches, kLargeCutMps2,
-                                 a.large_cuts);
-      }
-      std::ofstream file;
-      if (!probe_out.empty()) {
-        file.open(probe_out, std::ios::trunc);
-        if (!file) throw std::runtime_error("--out " + probe_out + ": cannot open for writing");
-      }
-      std::ostream& out = probe_out.empty() ? std::cout : file;
-      out << probe_csv_header() << "\n";
-      for (const auto& r : rows) out << probe_csv_row(r) << "\n";
-      if (!out) throw std::runtime_error("cannot write the probe CSV");
-      return 0;
+      if (probe_episode_opt->count() > 0) probe_options.episode = probe_episode;
+      if (probe_step_opt->count() > 0) probe_options.step = probe_step;
+      return probe(probe_options);
     }
     if (*watch_cmd) {
       watch_options.bridge = parse_bridge_address(watch_bridge);

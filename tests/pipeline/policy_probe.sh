@@ -99,6 +99,7 @@ refused "no rows of episode 7" --policy "$tmp/runs/s1/policy.lcp" --trace "$trac
 refused "unknown state entry 'gap'" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --step 3 --sweep gap=1:2:3
 refused "has steps 0 to" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --step 99999 --sweep d_F0=1:2:3
 refused "give it without --episode" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --all-episodes --episode 1
+refused "--sweep needs --step" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --sweep d_F0=1:2:3
 refused "only used with --sweep" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --step 3
 refused "not a finite number" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --state v_ego=nan
 refused "$tmp/eval/eval.csv: no column" --policy "$tmp/runs/s1/policy.lcp" --trace "$tmp/eval/eval.csv"

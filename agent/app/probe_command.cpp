@@ -1,0 +1,71 @@
+#include "probe_command.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "policy_probe.hpp"
+#include "train_config.hpp"
+
+namespace lc::app {
+
+int probe(const ProbeOptions& options) {
+  if (options.all_episodes && (options.episode || !options.sweeps.empty()))
+    throw std::invalid_argument("--all-episodes replays every episode: give it without --episode and --sweep");
+  if (options.step && options.sweeps.empty()) throw std::invalid_argument("--step is only used with --sweep");
+  if (!options.step && !options.sweeps.empty()) throw std::invalid_argument("--sweep needs --step (the state to sweep)");
+  const TrainConfig config = load_config(options.config_path, options.sets);
+  validate(config);
+  auto policy = agent::Policy::load(options.policy_path);
+  const PolicyShields shields = eval_shields(config, policy);
+
+  const int episode_index = options.episode.value_or(0);
+  TraceEpisodes episodes;
+  if (options.all_episodes)
+    episodes = read_trace(options.trace_path);
+  else
+    episodes[episode_index] = read_trace_episode(options.trace_path, episode_index);
+  for (auto& [_, episode] : episodes)
+    for (auto& o : episode)
+      for (const auto& text : options.overrides) apply_state_override(o.state, text);
+
+  std::vector<ProbeRow> rows;
+  if (!options.sweeps.empty()) {
+    std::vector<StateSweep> sweeps;
+    for (const auto& text : options.sweeps) sweeps.push_back(parse_state_sweep(text));
+    const auto& episode = episodes.begin()->second;
+    const auto at = std::find_if(episode.begin(), episode.end(), [&](const auto& o) { return o.step == *options.step; });
+    if (at == episode.end())
+      throw std::invalid_argument("--step " + std::to_string(*options.step) + ": episode " + std::to_string(episode_index) +
+                                  " has steps 0 to " + std::to_string(episode.back().step));
+    rows = probe_sweeps(policy, shields, *at, sweeps);
+  } else {
+    for (const auto& [_, episode] : episodes) {
+      const auto more = probe_episode(policy, shields, episode);
+      rows.insert(rows.end(), more.begin(), more.end());
+    }
+    const ReplayAgreement a = replay_agreement(rows);
+    // On standard error: the table may go to standard output.
+    std::cerr << fmt::format("{} steps of {} episode(s): largest |accel_sent - traced| {:.3g} m/s^2, lane change as "
+                             "traced on {}; the longitudinal shield cut the actor's acceleration by more than {:g} "
+                             "m/s^2 on {}\n",
+                             a.rows, episodes.size(), a.max_accel_diff_mps2, a.lane_change_matches, kLargeCutMps2,
+                             a.large_cuts);
+  }
+
+  std::ofstream file;
+  if (!options.out_path.empty()) {
+    file.open(options.out_path, std::ios::trunc);
+    if (!file) throw std::runtime_error("--out " + options.out_path + ": cannot open for writing");
+  }
+  std::ostream& out = options.out_path.empty() ? std::cout : file;
+  out << probe_csv_header() << "\n";
+  for (const auto& r : rows) out << probe_csv_row(r) << "\n";
+  if (!out) throw std::runtime_error("cannot write the probe table");
+  return 0;
+}
+
+}  // namespace lc::app
