@@ -1,5 +1,5 @@
 // Probing an exported policy on the states of an evaluation trace (`agent probe`): what its actor does on each
-// recorded state of an episode, or on one recorded state with one state entry swept over a grid. Pure logic on a
+// recorded state of an episode, or on one recorded state with state entries swept over grids. Pure logic on a
 // loaded Policy and a trace file; no bridge.
 #pragma once
 
