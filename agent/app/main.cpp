@@ -1,4 +1,4 @@
-// The agent program: `agent train`, `agent eval`, `agent watch`, `agent export`, `agent probe`, `agent print-config`.
+// The agent program: `agent train`, `agent eval`, `agent watch`, `agent export`, `agent probe`, `agent critics`, `agent print-config`.
 #include <CLI/CLI.hpp>
 
 #include <cstdlib>
@@ -116,6 +116,21 @@ int main(int argc, char** argv) {
   probe_cmd->add_option("--config", probe_options.config_path, "the evaluation's TOML config (its [eval] shield keys are used)");
   probe_cmd->add_option("--set", probe_options.sets, "the evaluation's overrides, e.g. --set eval.longitudinal_shield=true");
 
+  // --- critics ---
+  auto* critics_cmd = app.add_subcommand(
+      "critics", "what a checkpoint's critics value on one state of an eval trace, over a grid of accelerations");
+  CriticProbeOptions critics_options;
+  critics_cmd->add_option("--checkpoint", critics_options.checkpoint_path, "training checkpoint (checkpoints/*.ckpt)")
+      ->required();
+  critics_cmd->add_option("--trace", critics_options.trace_path, "trace of agent eval (OUT/traces/<label>_d<density>.csv)")
+      ->required();
+  critics_cmd->add_option("--episode", critics_options.episode, "episode of the trace (default 0)");
+  critics_cmd->add_option("--step", critics_options.step, "step of the episode whose state is read")->required();
+  critics_cmd->add_option("--accel-grid", critics_options.accel_grid,
+                          "FROM:TO:COUNT accelerations, m/s^2 (default -9.8:5:75)");
+  critics_cmd->add_option("--state", critics_options.overrides, "NAME=VALUE: set a state entry (repeatable)");
+  critics_cmd->add_option("--out", critics_options.out_path, "CSV to write (default: standard output)");
+
   // --- print-config ---
   auto* print_cmd = app.add_subcommand("print-config", "print the default config (every key documented)");
   std::string print_algorithm = "pasac_pidlag";
@@ -145,6 +160,7 @@ int main(int argc, char** argv) {
       std::cout << "exported " << checkpoint_path << " -> " << policy_out << "\n";
       return 0;
     }
+    if (*critics_cmd) return probe_critics(critics_options);
     if (*probe_cmd) {
       if (probe_episode_opt->count() > 0) probe_options.episode = probe_episode;
       if (probe_step_opt->count() > 0) probe_options.step = probe_step;

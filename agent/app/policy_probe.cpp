@@ -122,23 +122,27 @@ std::vector<TraceObservation> read_trace_episode(const std::string& path, int ep
   return std::move(it->second);
 }
 
-StateSweep parse_state_sweep(const std::string& text) {
-  const std::string what = "--sweep '" + text + "'";
-  const auto eq = text.find('=');
-  if (eq == std::string::npos) throw std::invalid_argument(what + ": expected NAME=FROM:TO:COUNT");
-  StateSweep sweep;
-  sweep.index = state_index(text.substr(0, eq), what);
-  const std::string range = text.substr(eq + 1);
+std::vector<double> parse_grid(const std::string& range, const std::string& what) {
   const auto c1 = range.find(':'), c2 = range.find(':', c1 == std::string::npos ? c1 : c1 + 1);
-  if (c1 == std::string::npos || c2 == std::string::npos)
-    throw std::invalid_argument(what + ": expected NAME=FROM:TO:COUNT");
+  if (c1 == std::string::npos || c2 == std::string::npos) throw std::invalid_argument(what + ": expected FROM:TO:COUNT");
   const double from = finite_number(range.substr(0, c1), what + " FROM");
   const double to = finite_number(range.substr(c1 + 1, c2 - c1 - 1), what + " TO");
   const double count = finite_number(range.substr(c2 + 1), what + " COUNT");
   if (count < 2 || count > 100000 || count != std::floor(count))
     throw std::invalid_argument(what + ": COUNT must be a whole number from 2 to 100000");
   const int n = static_cast<int>(count);
-  for (int i = 0; i < n; ++i) sweep.values.push_back(from + (to - from) * i / (n - 1));
+  std::vector<double> values;
+  for (int i = 0; i < n; ++i) values.push_back(from + (to - from) * i / (n - 1));
+  return values;
+}
+
+StateSweep parse_state_sweep(const std::string& text) {
+  const std::string what = "--sweep '" + text + "'";
+  const auto eq = text.find('=');
+  if (eq == std::string::npos) throw std::invalid_argument(what + ": expected NAME=FROM:TO:COUNT");
+  StateSweep sweep;
+  sweep.index = state_index(text.substr(0, eq), what);
+  sweep.values = parse_grid(text.substr(eq + 1), what);
   return sweep;
 }
 

@@ -39,6 +39,9 @@ struct StateSweep {
   std::vector<double> values;  // the grid, from FROM to TO inclusive
 };
 
+// An even grid from "FROM:TO:COUNT" (COUNT from 2 to 100000); throws std::invalid_argument starting with what.
+std::vector<double> parse_grid(const std::string& range, const std::string& what);
+
 // Parses "NAME=FROM:TO:COUNT" (e.g. d_F0=5:80:16); throws std::invalid_argument naming the problem.
 StateSweep parse_state_sweep(const std::string& text);
 

@@ -7,10 +7,32 @@
 
 #include <fmt/format.h>
 
+#include "critic_reading.hpp"
+#include "decision_phase.hpp"
+#include "pasac_agent.hpp"
 #include "policy_probe.hpp"
+#include "step_csv.hpp"
 #include "train_config.hpp"
 
 namespace lc::app {
+
+namespace {
+
+// The table's stream: the file at path, or standard output when path is empty.
+class TableOut {
+ public:
+  explicit TableOut(const std::string& path) {
+    if (path.empty()) return;
+    file_.open(path, std::ios::trunc);
+    if (!file_) throw std::runtime_error("--out " + path + ": cannot open for writing");
+  }
+  std::ostream& stream() { return file_.is_open() ? file_ : std::cout; }
+
+ private:
+  std::ofstream file_;
+};
+
+}  // namespace
 
 int probe(const ProbeOptions& options) {
   if (options.all_episodes && (options.episode || !options.sweeps.empty()))
@@ -56,15 +78,43 @@ int probe(const ProbeOptions& options) {
                              a.large_cuts);
   }
 
-  std::ofstream file;
-  if (!options.out_path.empty()) {
-    file.open(options.out_path, std::ios::trunc);
-    if (!file) throw std::runtime_error("--out " + options.out_path + ": cannot open for writing");
-  }
-  std::ostream& out = options.out_path.empty() ? std::cout : file;
+  TableOut table(options.out_path);
+  std::ostream& out = table.stream();
   out << probe_csv_header() << "\n";
   for (const auto& r : rows) out << probe_csv_row(r) << "\n";
   if (!out) throw std::runtime_error("cannot write the probe table");
+  return 0;
+}
+
+int probe_critics(const CriticProbeOptions& options) {
+  const auto agent = agent::PasacAgent::load_checkpoint(options.checkpoint_path);
+  auto episode = read_trace_episode(options.trace_path, options.episode);
+  const auto at = std::find_if(episode.begin(), episode.end(), [&](const auto& o) { return o.step == options.step; });
+  if (at == episode.end())
+    throw std::invalid_argument("--step " + std::to_string(options.step) + ": episode " + std::to_string(options.episode) +
+                                " has steps 0 to " + std::to_string(episode.back().step));
+  auto state = at->state;
+  for (const auto& text : options.overrides) apply_state_override(state, text);
+  StepResult obs;
+  obs.episode_step = at->step;
+  const int phase = steps_to_decision(obs);
+  const auto readings =
+      read_critics(*agent, state, phase, parse_grid(options.accel_grid, "--accel-grid '" + options.accel_grid + "'"));
+  agent::Policy actor = agent->make_policy();
+  const double actor_accel = actor.read(state, at->lane_change_allowed, phase).deterministic.accel_mps2;
+
+  TableOut table(options.out_path);
+  std::ostream& out = table.stream();
+  out << "episode,step,steps_to_decision,accel_mps2,q_keep,q_change,qc_keep,qc_change,lambda,actor_accel_mps2\n";
+  for (const auto& r : readings) {
+    std::string row = fmt::format("{},{},{}", options.episode, at->step, phase);
+    for (double v : {r.accel_mps2, r.q_keep, r.q_change, r.qc_keep, r.qc_change, agent->lambda(), actor_accel}) {
+      row += ',';
+      put_exact_number(row, v);
+    }
+    out << row << "\n";
+  }
+  if (!out) throw std::runtime_error("cannot write the critics table");
   return 0;
 }
 

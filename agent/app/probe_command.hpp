@@ -1,4 +1,5 @@
-// `agent probe`: loads a policy and an evaluation trace, probes the policy (policy_probe.hpp) and writes the table.
+// `agent probe` and `agent critics`: load a policy (or a checkpoint) and an evaluation trace, probe it
+// (policy_probe.hpp, critic_reading.hpp) and write the table.
 #pragma once
 
 #include <optional>
@@ -24,5 +25,20 @@ struct ProbeOptions {
 // Runs the probe and writes its table; a replay also prints its agreement with the trace on standard error.
 // Returns 0; throws std::exception naming the problem (bad option, unreadable file, bad trace row).
 int probe(const ProbeOptions& options);
+
+// What `agent critics` reads: a checkpoint's critics on one recorded state, over a grid of accelerations.
+struct CriticProbeOptions {
+  std::string checkpoint_path;             // training checkpoint (latest.ckpt or step_N.ckpt)
+  std::string trace_path;                  // trace of agent eval
+  int episode = 0;                         // episode of the trace
+  int step = 0;                            // step of the episode whose state is read
+  std::string accel_grid = "-9.8:5:75";    // FROM:TO:COUNT, m/s^2, within [b - k, b + k]
+  std::vector<std::string> overrides;      // NAME=VALUE, set in the state
+  std::string out_path;                    // CSV to write; empty: standard output
+};
+
+// Writes one row per acceleration: min(Q1, Q2) and Qc for keeping and changing lane, with the checkpoint's lambda
+// and its actor's own deterministic acceleration on that state. Returns 0; throws std::exception naming the problem.
+int probe_critics(const CriticProbeOptions& options);
 
 }  // namespace lc::app

@@ -10,6 +10,7 @@ add_library(agent_core STATIC
   replay_buffer.cpp
   binary_io.cpp
   policy.cpp
+  critic_reading.cpp
   pasac_agent.cpp
   checkpoint.cpp
   blas_kernel.cpp

@@ -8,7 +8,8 @@ add_executable(agent_core_tests
   phase_input_test.cpp
   replay_buffer_test.cpp
   checkpoint_test.cpp
-  threading_test.cpp)
+  threading_test.cpp
+  critic_reading_test.cpp)
 target_link_libraries(agent_core_tests PRIVATE agent_core GTest::gtest_main Threads::Threads project_warnings)
 gtest_discover_tests(agent_core_tests TEST_PREFIX "agent.")
 

@@ -136,7 +136,7 @@ TEST(PolicyProbe, SweepGridsAndOverrides) {
   EXPECT_NE(error_of([] { parse_state_sweep("gap=1:2:3"); }).find("unknown state entry 'gap'"), std::string::npos);
   EXPECT_NE(error_of([] { parse_state_sweep("d_F0=1:2:1"); }).find("COUNT"), std::string::npos);
   EXPECT_NE(error_of([] { parse_state_sweep("d_F0=1:inf:4"); }).find("not a finite number"), std::string::npos);
-  EXPECT_NE(error_of([] { parse_state_sweep("d_F0=1:2"); }).find("NAME=FROM:TO:COUNT"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_state_sweep("d_F0=1:2"); }).find("expected FROM:TO:COUNT"), std::string::npos);
 
   std::array<double, kStateDim> state{};
   apply_state_override(state, "a_ego=-1.5");

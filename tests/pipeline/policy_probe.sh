@@ -89,12 +89,30 @@ awk -F, -v kept="$kept" '
   END { if (n != 48) { print n " rows, expected 16 x 3"; bad = 1 } exit bad }' "$tmp/sweep.csv" \
   || fail "the sweep's rows are not the grid over the traced state"
 
+# agent critics on the same state: one row per grid acceleration, in order; the checkpoint's actor gives the same
+# acceleration as its exported policy; the grid must lie within the acceleration range.
+"$agent" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace" --episode 1 --step 40 \
+  --state a_ego=0.25 --accel-grid -9.8:5:38 --out "$tmp/critics.csv"
+"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --state a_ego=0.25 \
+  --out "$tmp/replay_a025.csv" 2>/dev/null
+actor=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next } $col["step"] == 40 { print $col["accel_actor_mps2"] }' \
+  "$tmp/replay_a025.csv")
+awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+         { ++n; want = -9.8 + 0.4 * (n - 1); d = $col["accel_mps2"] - want; if (d < 0) d = -d
+           if ($col["step"] != 40 || d > 1e-9) { print "row " n ": " $0; bad = 1 }
+           if (n == 1) lambda = $col["lambda"]; else if ($col["lambda"] != lambda) { print "lambda differs"; bad = 1 }
+           if ($col["q_keep"] == "" || $col["qc_keep"] == "") { print "row " n " has no Q"; bad = 1 }
+           if ($col["actor_accel_mps2"] != actor) { print "actor " $col["actor_accel_mps2"] " != policy " actor; bad = 1 } }
+         END { if (n != 38) { print n " rows, expected 38"; bad = 1 } exit bad }' actor="$actor" "$tmp/critics.csv" \
+  || fail "the critics table is not one row per grid acceleration"
+
 # Bad input: each refused with a message naming it, exit status 1.
-refused() {
-  local want="$1"; shift
-  if "$agent" probe "$@" >"$tmp/refused.log" 2>&1; then fail "accepted: $*"; fi
-  grep -q -- "$want" "$tmp/refused.log" || { cat "$tmp/refused.log" >&2; fail "the message for '$*' does not say '$want'"; }
+refused_by() {  # WANT SUBCOMMAND ARGS...
+  local want="$1" sub="$2"; shift 2
+  if "$agent" "$sub" "$@" >"$tmp/refused.log" 2>&1; then fail "accepted: $sub $*"; fi
+  grep -q -- "$want" "$tmp/refused.log" || { cat "$tmp/refused.log" >&2; fail "the message for '$sub $*' does not say '$want'"; }
 }
+refused() { refused_by "$1" probe "${@:2}"; }
 refused "no rows of episode 7" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 7
 refused "unknown state entry 'gap'" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --step 3 --sweep gap=1:2:3
 refused "has steps 0 to" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --step 99999 --sweep d_F0=1:2:3
@@ -105,5 +123,7 @@ refused "not a finite number" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace
 refused "$tmp/eval/eval.csv: no column" --policy "$tmp/runs/s1/policy.lcp" --trace "$tmp/eval/eval.csv"
 refused "longitudinal_shield_gap_m must be finite" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" \
   --set agent.longitudinal_shield_gap_m=-1
+refused_by "outside \\[" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace" --step 3 \
+  --accel-grid 0:6:4
 refused "wrong magic (expected .LCPOLICY." --policy "$trace" --trace "$trace"
 echo "policy probe test passed"
