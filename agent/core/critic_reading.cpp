@@ -1,5 +1,6 @@
 #include "critic_reading.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
