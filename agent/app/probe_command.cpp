@@ -32,6 +32,15 @@ class TableOut {
   std::ofstream file_;
 };
 
+// The observation of episode at step; throws std::invalid_argument naming the episode's steps.
+const TraceObservation& observation_at(const std::vector<TraceObservation>& episode, int step) {
+  const auto at = std::find_if(episode.begin(), episode.end(), [&](const auto& o) { return o.step == step; });
+  if (at == episode.end())
+    throw std::invalid_argument(fmt::format("--step {}: episode {} has steps 0 to {}", step, episode.front().episode,
+                                            episode.back().step));
+  return *at;
+}
+
 }  // namespace
 
 int probe(const ProbeOptions& options) {
@@ -58,12 +67,7 @@ int probe(const ProbeOptions& options) {
   if (!options.sweeps.empty()) {
     std::vector<StateSweep> sweeps;
     for (const auto& text : options.sweeps) sweeps.push_back(parse_state_sweep(text));
-    const auto& episode = episodes.begin()->second;
-    const auto at = std::find_if(episode.begin(), episode.end(), [&](const auto& o) { return o.step == *options.step; });
-    if (at == episode.end())
-      throw std::invalid_argument("--step " + std::to_string(*options.step) + ": episode " + std::to_string(episode_index) +
-                                  " has steps 0 to " + std::to_string(episode.back().step));
-    rows = probe_sweeps(policy, shields, *at, sweeps);
+    rows = probe_sweeps(policy, shields, observation_at(episodes.begin()->second, *options.step), sweeps);
   } else {
     for (const auto& [_, episode] : episodes) {
       const auto more = probe_episode(policy, shields, episode);
@@ -88,11 +92,8 @@ int probe(const ProbeOptions& options) {
 
 int probe_critics(const CriticProbeOptions& options) {
   const auto agent = agent::PasacAgent::load_checkpoint(options.checkpoint_path);
-  auto episode = read_trace_episode(options.trace_path, options.episode);
-  const auto at = std::find_if(episode.begin(), episode.end(), [&](const auto& o) { return o.step == options.step; });
-  if (at == episode.end())
-    throw std::invalid_argument("--step " + std::to_string(options.step) + ": episode " + std::to_string(options.episode) +
-                                " has steps 0 to " + std::to_string(episode.back().step));
+  const auto episode = read_trace_episode(options.trace_path, options.episode);
+  const TraceObservation* at = &observation_at(episode, options.step);
   auto state = at->state;
   for (const auto& text : options.overrides) apply_state_override(state, text);
   StepResult obs;

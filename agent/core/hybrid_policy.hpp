@@ -129,6 +129,9 @@ void evaluate_policy(const Eigen::MatrixBase<Out>& actor_out, const nn::RowArray
   }
 }
 
+// Probability of a lane change from the two logits (keep z0, change z1), before the mask.
+inline double change_probability(double z0, double z1) { return 1.0 / (1.0 + std::exp(z0 - z1)); }
+
 // One action from a single actor output column (4): deterministic a_c = b + k tanh(mu), a_d = argmax
 // (masked); stochastic samples u and a_d from rng.
 template <class T, class Column>
@@ -144,7 +147,7 @@ HybridAction act_from_output(const Eigen::MatrixBase<Column>& out, bool lane_cha
     const double log_std = std::clamp(static_cast<double>(out(1)), heads.log_std_min, heads.log_std_max);
     const double eps = rng.normal_pair()[0];
     action.accel_mps2 = heads.accel_bias + heads.accel_scale * std::tanh(mu + std::exp(log_std) * eps);
-    const double p1 = 1.0 / (1.0 + std::exp(z0 - z1));
+    const double p1 = change_probability(z0, z1);
     const double draw = rng.uniform01();
     action.lane_change = (lane_change_allowed && draw < p1) ? 1 : 0;
   }

@@ -126,7 +126,7 @@ ActorReading Policy::read(std::span<const double> raw_state, bool lane_change_al
   ActorReading reading;
   reading.deterministic = act_from_output<float>(out, lane_change_allowed, true, heads_, unused_rng);
   reading.accel_log_std = std::clamp(static_cast<double>(out(1)), heads_.log_std_min, heads_.log_std_max);
-  reading.p_change = 1.0 / (1.0 + std::exp(static_cast<double>(out(2)) - static_cast<double>(out(3))));
+  reading.p_change = change_probability(static_cast<double>(out(2)), static_cast<double>(out(3)));
   return reading;
 }
 
