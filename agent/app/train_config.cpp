@@ -138,6 +138,9 @@ const std::vector<Field>& fields() {
     f.push_back({"agent", "phase_input", "decision-phase input of the actor and every critic: \"none\" (the state only, the paper), \"mask\" (one more input, 1 on a decision step, every 10th step, else 0) or \"countdown\" (one more input, steps to the next decision step / 10, in [0, 0.9]); kept with the exported policy",
                  [](TrainConfig& c, const toml::value& v) { c.agent.phase_input = agent::parse_phase_input(as_string(v)); },
                  [](const TrainConfig& c) { return quoted(agent::phase_input_name(c.agent.phase_input)); }});
+    f.push_back({"agent", "lane_change_head_loss", "what the actor's lane-change logits minimise: \"reverse_kl\" (the SAC objective sum_d p_d (alpha log p_d - Q_d), the paper; its gradient vanishes where the head saturates) or \"forward_kl\" (the cross-entropy against softmax(Q / alpha), gradient alpha (p - softmax(Q / alpha)), the same minimum); training only",
+                 [](TrainConfig& c, const toml::value& v) { c.agent.lane_change_head_loss = agent::parse_lane_change_head_loss(as_string(v)); },
+                 [](const TrainConfig& c) { return quoted(agent::lane_change_head_loss_name(c.agent.lane_change_head_loss)); }});
     f.push_back(boolean("agent", "logprob_includes_scale", "log pi_c includes -log k, the density of a_c in m/s^2 (true)", [](TrainConfig& c) -> bool& { return c.agent.logprob_includes_scale; }));
     f.push_back(boolean("agent", "lane_change_shield", "mask lane changes into unsafe gaps when acting and in every target, and keep the mask with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.agent.lane_change_shield.enabled; }));
     f.push_back(number("agent", "shield_min_gap_m", "shield: least front and rear bumper gap on the target lane, m (10)", [](TrainConfig& c) -> double& { return c.agent.lane_change_shield.min_gap_m; }));

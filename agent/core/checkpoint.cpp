@@ -46,6 +46,7 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   w.put(static_cast<std::int32_t>(c.pid.d_delay_updates));
   put_phase_input(w, c.phase_input);
   put_version5_fields(w, c.longitudinal_shield, c.accel_lag_alpha);
+  w.put(static_cast<std::uint32_t>(c.lane_change_head_loss));
 }
 
 PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
@@ -80,6 +81,11 @@ PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
     c.phase_input = get_phase_input(r);
   }
   if (version >= 5) get_version5_fields(r, c.longitudinal_shield, c.accel_lag_alpha);
+  if (version >= 6) {
+    const auto loss = r.get<std::uint32_t>("lane_change_head_loss");
+    if (loss > 1) throw CheckpointError("unknown lane_change_head_loss code " + std::to_string(loss));
+    c.lane_change_head_loss = static_cast<LaneChangeHeadLoss>(loss);
+  }
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {

@@ -50,6 +50,20 @@ double phase_feature(PhaseInput phase, int steps_to_decision) {
   return 0.0;
 }
 
+LaneChangeHeadLoss parse_lane_change_head_loss(const std::string& name) {
+  if (name == "reverse_kl") return LaneChangeHeadLoss::kReverseKl;
+  if (name == "forward_kl") return LaneChangeHeadLoss::kForwardKl;
+  throw std::invalid_argument("unknown lane_change_head_loss '" + name + "' (expected reverse_kl or forward_kl)");
+}
+
+std::string lane_change_head_loss_name(LaneChangeHeadLoss loss) {
+  switch (loss) {
+    case LaneChangeHeadLoss::kReverseKl: return "reverse_kl";
+    case LaneChangeHeadLoss::kForwardKl: return "forward_kl";
+  }
+  return "unknown";
+}
+
 void validate_ego_lane_change_mode(int mode) {
   if (mode < 0 || mode > kMaxEgoLaneChangeMode)
     throw std::invalid_argument("ego_lane_change_mode " + std::to_string(mode) + " is outside [0, " +
@@ -104,6 +118,9 @@ void PasacConfig::validate() const {
           "pid.d_delay_updates must be in [1, " + std::to_string(kMaxDDelayUpdates) + "]");
   require(phase_input == PhaseInput::kNone || phase_input == PhaseInput::kMask || phase_input == PhaseInput::kCountdown,
           "phase_input unknown");
+  require(lane_change_head_loss == LaneChangeHeadLoss::kReverseKl ||
+              lane_change_head_loss == LaneChangeHeadLoss::kForwardKl,
+          "lane_change_head_loss unknown");
   require(jc_window_episodes > 0, "jc_window_episodes must be > 0");
   lane_change_shield.validate();
   longitudinal_shield.validate();

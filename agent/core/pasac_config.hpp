@@ -26,6 +26,14 @@ enum class PhaseInput : std::uint32_t {
   kCountdown = 2,  // one more input: steps to the next decision step / kDecisionPeriodSteps, in [0, 0.9]
 };
 
+// What the actor's lane-change logits minimise (agent.lane_change_head_loss). Both have the soft-greedy target
+// q = softmax((min_j Q_j - lambda Qc) / alpha) as their minimum; they differ in the gradient away from it.
+enum class LaneChangeHeadLoss : std::uint32_t {
+  kReverseKl = 0,  // sum_d p_d (alpha log p_d - Q_d): the SAC objective (the paper); logit gradient p_k (h_k - E_p h)
+  kForwardKl = 1,  // alpha sum_d -q_d log p_d with q held fixed: logit gradient alpha (p_k - q_k), which does not
+                   // vanish when p saturates on the side the critics disagree with
+};
+
 // Env steps from one lane-change decision step to the next (lc::kDecisionPeriodSteps of the protocol).
 inline constexpr int kDecisionPeriodSteps = 10;
 
@@ -47,6 +55,11 @@ int phase_input_width(PhaseInput phase);
 // mask 1 or 0, countdown steps_to_decision / kDecisionPeriodSteps (none: 0). Throws std::invalid_argument
 // when steps_to_decision is outside [0, kDecisionPeriodSteps - 1].
 double phase_feature(PhaseInput phase, int steps_to_decision);
+
+// Parses "reverse_kl" / "forward_kl"; throws std::invalid_argument naming the value.
+LaneChangeHeadLoss parse_lane_change_head_loss(const std::string& name);
+// "reverse_kl" or "forward_kl".
+std::string lane_change_head_loss_name(LaneChangeHeadLoss loss);
 
 // Highest SUMO lane-change mode (12 bits; lc::kMaxLaneChangeMode of the protocol).
 inline constexpr int kMaxEgoLaneChangeMode = 4095;
@@ -126,6 +139,8 @@ struct PasacConfig {
   bool critic_action_scaled = true;     // critics see (a_c - b) / k in [-1, 1] instead of raw m/s^2
   bool actor_sees_accel = true;         // the actor sees a_ego (the paper's state); false holds that input at 0
   PhaseInput phase_input = PhaseInput::kNone;  // decision-phase input of the actor and every critic (none: the paper)
+  LaneChangeHeadLoss lane_change_head_loss = LaneChangeHeadLoss::kReverseKl;  // the lane-change logits' loss
+                                        // (reverse_kl: the paper); training only, the policy file does not carry it
   PidConfig pid;                        // PID Lagrangian (PASAC-PIDLag only)
   ShieldSettings lane_change_shield;    // lane-change shield (off: the paper)
   int ego_lane_change_mode = 0;         // env.ego_lane_change_mode: the ego's SUMO lane-change mode sent with

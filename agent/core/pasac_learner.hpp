@@ -141,6 +141,7 @@ class PasacLearner {
     const T alpha = static_cast<T>(config_.alpha);
     const T lam = cost ? static_cast<T>(lambda) : T(0);
     const T w = T(1) / (static_cast<T>(n) * (T(1) + lam));  // d mean((.)/(1+lambda)) / d(per-sample term)
+    const bool forward_kl = config_.lane_change_head_loss == LaneChangeHeadLoss::kForwardKl;
     const Matrix& actor_x = policy_then_critics(batch.state, noise, batch.allowed, pol_, critic_in_, q1, q2, qc);
     const Matrix& o1 = ws_q1_.output();
     const Matrix& o2 = ws_q2_.output();
@@ -152,7 +153,7 @@ class PasacLearner {
     for (int i = 0; i < n; ++i) {
       const T p[2] = {pol_.p0(i), pol_.p1(i)};
       const T logp[2] = {pol_.logp0(i), pol_.logp1(i)};
-      T h[2], g1[2], g2[2];
+      T h[2], v[2], g1[2], g2[2];  // h_d = alpha log p_d - v_d, v_d = min Q_d - lambda Qc_d
       T lr = alpha * pol_.logp_c(i), lcost = T(0);
       for (int d = 0; d < 2; ++d) {
         const bool first_is_min = o1(d, i) <= o2(d, i);
@@ -162,11 +163,13 @@ class PasacLearner {
         g1[d] = first_is_min ? -w * p[d] : T(0);
         g2[d] = first_is_min ? T(0) : -w * p[d];
         h[d] = alpha * logp[d] - qmin;
+        v[d] = qmin;
         if (cost) {
           const T qcv = ws_qc_.output()(d, i);
           lcost += p[d] * qcv;
           gc(d, i) = w * lam * p[d];
           h[d] += lam * qcv;
+          v[d] -= lam * qcv;
         }
       }
       if (g1[0] != T(0) || g1[1] != T(0)) {
@@ -186,11 +189,18 @@ class PasacLearner {
       sum_logp += static_cast<double>(pol_.logp_c(i));
       sum_ent -= static_cast<double>(p[0] * logp[0] + p[1] * logp[1]);
       sum_std += static_cast<double>(pol_.std(i));
-      // Logit gradients: p_k (h_k - sum_d p_d h_d); zero where masked.
-      const T mean_h = p[0] * h[0] + p[1] * h[1];
+      // Logit gradients, zero where masked. reverse_kl: p_k (h_k - sum_d p_d h_d). forward_kl: alpha (p_k - q_k),
+      // q = softmax(v / alpha), held fixed.
       const bool free = pol_.allowed(i) > T(0.5);
-      ga(2, i) = free ? w * p[0] * (h[0] - mean_h) : T(0);
-      ga(3, i) = free ? w * p[1] * (h[1] - mean_h) : T(0);
+      if (forward_kl) {
+        const T q_change = T(1) / (T(1) + std::exp((v[0] - v[1]) / alpha));
+        ga(2, i) = free ? w * alpha * (p[0] - (T(1) - q_change)) : T(0);
+        ga(3, i) = free ? w * alpha * (p[1] - q_change) : T(0);
+      } else {
+        const T mean_h = p[0] * h[0] + p[1] * h[1];
+        ga(2, i) = free ? w * p[0] * (h[0] - mean_h) : T(0);
+        ga(3, i) = free ? w * p[1] * (h[1] - mean_h) : T(0);
+      }
     }
     // Back-propagate the critics to their action row only; each twin only over the samples where it is
     // the minimum (with masked samples, usually one twin per sample).

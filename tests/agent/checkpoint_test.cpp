@@ -137,7 +137,7 @@ TEST_F(CorruptFile, TruncatedFileIsRefused) {
 TEST_F(CorruptFile, OtherVersionIsRefused) {
   bytes[8] = static_cast<char>(bytes[8] + 1);
   write_bytes(path, bytes);
-  EXPECT_NE(load_error().find("unsupported version 6"), std::string::npos) << load_error();
+  EXPECT_NE(load_error().find("unsupported version 7"), std::string::npos) << load_error();
 }
 
 TEST_F(CorruptFile, WrongMagicIsRefused) {
@@ -239,6 +239,8 @@ constexpr std::size_t kContainerHeader = 8 + 4 + 8 + 8;  // magic, version, payl
 // Bytes version 5 adds at the end of a policy payload and after the version-4 config fields of a checkpoint:
 // the longitudinal shield (u8, f64, f64) and the actuator lag (f64).
 constexpr std::size_t kVersion5Bytes = 1 + 8 + 8 + 8;
+// Bytes version 6 adds after the version-5 config fields of a checkpoint: the lane-change head's loss (u32).
+constexpr std::size_t kVersion6CheckpointBytes = 4;
 
 // A container rewritten as an older `version` without its last `drop` payload bytes (the fields later
 // versions added).
@@ -306,8 +308,9 @@ std::size_t mode_offset(const PasacConfig& c) {
          5 * 8 + 4 + 4 + 8 + (1 + 8 + 8 + 1);
 }
 
-// A checkpoint payload of `agent` without the fields versions 4 and 5 added: the 24 + kVersion5Bytes bytes after
-// the ego's lane-change mode (PID smoothing, phase input; longitudinal shield, lag) and, after the PID state,
+// A checkpoint payload of `agent` without the fields versions 4 to 6 added: the 24 + kVersion5Bytes +
+// kVersion6CheckpointBytes bytes after the ego's lane-change mode (PID smoothing, phase input; longitudinal shield,
+// lag; the lane-change head's loss) and, after the PID state,
 // p_ema and the D history, which the Jc window, the counters, the RNGs and the buffer (if saved with it) follow.
 std::string without_version4_fields(const std::string& payload, const PasacAgent& agent, bool with_buffer) {
   const std::size_t config_at = mode_offset(agent.config()) + 4;
@@ -319,15 +322,25 @@ std::string without_version4_fields(const std::string& payload, const PasacAgent
   if (with_buffer) tail += 8 + 8 + 8 + static_cast<std::size_t>(buffer.size() * (buffer.stride() * 4 + 4));
   const std::size_t pid_fields = 8 + 4 + 8 * agent.pid().state().d_history.size();
   const std::size_t pid_at = payload.size() - tail - pid_fields;
-  const std::size_t config_fields = 24 + kVersion5Bytes;
+  const std::size_t config_fields = 24 + kVersion5Bytes + kVersion6CheckpointBytes;
   return payload.substr(0, config_at) + payload.substr(config_at + config_fields, pid_at - config_at - config_fields) +
          payload.substr(pid_at + pid_fields);
 }
 
-// A checkpoint payload of `agent` without the fields version 5 added (after the version-4 config fields).
+// A checkpoint payload of `agent` without the fields version 6 added (after the version-5 config fields).
+std::string without_version6_fields(const std::string& payload, const PasacAgent& agent) {
+  const std::size_t at = mode_offset(agent.config()) + 4 + 24 + kVersion5Bytes;
+  std::uint32_t code = 99;
+  std::memcpy(&code, payload.data() + at, 4);
+  EXPECT_EQ(code, static_cast<std::uint32_t>(agent.config().lane_change_head_loss))
+      << "the version-6 config field is not where expected";
+  return payload.substr(0, at) + payload.substr(at + kVersion6CheckpointBytes);
+}
+
+// A checkpoint payload of `agent` without the fields versions 5 and 6 added (after the version-4 config fields).
 std::string without_version5_fields(const std::string& payload, const PasacAgent& agent) {
   const std::size_t at = mode_offset(agent.config()) + 4 + 24;
-  return payload.substr(0, at) + payload.substr(at + kVersion5Bytes);
+  return payload.substr(0, at) + payload.substr(at + kVersion5Bytes + kVersion6CheckpointBytes);
 }
 
 TEST(Policy, KeepsTheLongitudinalShieldAndTheLagAndReadsVersion4Files) {
@@ -459,6 +472,39 @@ TEST(Checkpoint, ResumeWithSmoothedPidAndPhaseInputContinuesBitForBit) {
   PasacAgent other(shorter, test::state_low(), test::state_high());
   EXPECT_THROW(other.restore_checkpoint(path), CheckpointError);
   std::filesystem::remove(path);
+}
+
+TEST(Checkpoint, KeepsTheLaneChangeHeadLossAndReadsVersion5FilesAsReverseKl) {
+  // A PIDLag run mid-way, with its buffer and the forward-KL head: the checkpoint keeps the loss; its version-5
+  // form (without the field) loads with the paper's reverse KL and the same state otherwise.
+  PasacConfig config = tiny_agent_config(Algorithm::kPasacPidLag);
+  config.lane_change_head_loss = LaneChangeHeadLoss::kForwardKl;
+  PasacAgent agent(config, test::state_low(), test::state_high());
+  Rng data(9);
+  feed(agent, 40, data);
+  for (int i = 0; i < 4; ++i) agent.update();
+  const std::string ck = temp_path("forward_kl.ckpt"), ck5 = temp_path("forward_kl_v5.ckpt");
+  agent.save_checkpoint(ck, true);
+  const auto loaded = PasacAgent::load_checkpoint(ck);
+  EXPECT_EQ(loaded->config().lane_change_head_loss, LaneChangeHeadLoss::kForwardKl);
+  expect_same_state(agent, *loaded);
+  write_container_atomic(ck5, "LCPASACK", 5, without_version6_fields(read_bytes(ck).substr(kContainerHeader), agent));
+  const auto old = PasacAgent::load_checkpoint(ck5);
+  EXPECT_EQ(old->config().lane_change_head_loss, LaneChangeHeadLoss::kReverseKl);
+  expect_same_state(agent, *old);
+  // An unknown code is refused, naming the field.
+  std::string bad = read_bytes(ck).substr(kContainerHeader);
+  const std::size_t at = mode_offset(config) + 4 + 24 + kVersion5Bytes;
+  bad[at] = 7;
+  write_container_atomic(ck5, "LCPASACK", 6, bad);
+  try {
+    PasacAgent::load_checkpoint(ck5);
+    ADD_FAILURE() << "loaded a checkpoint with lane_change_head_loss code 7";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown lane_change_head_loss code 7"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(ck);
+  std::filesystem::remove(ck5);
 }
 
 TEST(Checkpoint, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {

@@ -143,6 +143,102 @@ TEST_P(GradientCheck, MaskedSamplesGiveNoLogitGradient) {
   EXPECT_NE(L.actor_grad(bias + 0), 0.0);
 }
 
+// A learner with the fixture's networks and the forward-KL lane-change head.
+std::unique_ptr<Learner> forward_kl_copy(const PasacConfig& config, const Learner& from) {
+  PasacConfig c = config;
+  c.lane_change_head_loss = LaneChangeHeadLoss::kForwardKl;
+  Rng init(1);
+  auto to = std::make_unique<Learner>(c, init);
+  to->actor.params() = from.actor.params();
+  to->q1.params() = from.q1.params();
+  to->q2.params() = from.q2.params();
+  to->qc.params() = from.qc.params();
+  return to;
+}
+
+// The soft-greedy target q_change = softmax(v / alpha)_1, v_d = min_j Q_j(s, a_c)_d - lambda Qc_d, of sample i,
+// from the critics run here on the policy's own action.
+double change_target(const Learner& L, const Batch<double>& batch, int i, double lambda) {
+  const PasacConfig& c = L.config();
+  nn::Matrix<double> x(c.input_dim() + 1, 1);
+  x.topRows(c.input_dim()) = batch.state.col(i);
+  x(c.input_dim(), 0) = c.critic_action_scaled ? L.policy().tanh_u(i) : L.policy().accel(i);
+  double v[2] = {0.0, 0.0};
+  nn::MlpWorkspace<double> ws;
+  ws.resize(L.q1.sizes(), 1);
+  L.q1.forward(x, ws);
+  const nn::Matrix<double> o1 = ws.output();
+  L.q2.forward(x, ws);
+  const nn::Matrix<double> o2 = ws.output();
+  for (int d = 0; d < 2; ++d) v[d] = std::min(o1(d, 0), o2(d, 0));
+  if (c.uses_cost()) {
+    L.qc.forward(x, ws);
+    for (int d = 0; d < 2; ++d) v[d] -= lambda * ws.output()(d, 0);
+  }
+  return 1.0 / (1.0 + std::exp((v[0] - v[1]) / c.alpha));
+}
+
+TEST_P(GradientCheck, ForwardKlHeadGivesTheLogitsAlphaTimesPMinusQAndLeavesTheRest) {
+  Learner& L = *learner;
+  L.compute_actor_grads(batch, noise, lambda);
+  const nn::Vector<double> reverse = L.actor_grad;
+  auto F = forward_kl_copy(config, L);
+  const ActorStats fs = F->compute_actor_grads(batch, noise, lambda);
+  const nn::Vector<double>& forward = F->actor_grad;
+  EXPECT_EQ(fs.actor_loss, L.compute_actor_grads(batch, noise, lambda).actor_loss) << "the reported loss changed";
+  const int last = L.actor.num_layers() - 1;
+  const int in = L.actor.sizes()[last];
+  // The mean and log-std heads' output weights and biases get the same gradient in both modes.
+  for (int row = 0; row < 2; ++row) {
+    for (int col = 0; col < in; ++col) {
+      const auto index = L.actor.weight_offset(last) + col * 4 + row;
+      EXPECT_EQ(forward(index), reverse(index)) << "head row " << row << " weight " << col;
+    }
+    EXPECT_EQ(forward(L.actor.bias_offset(last) + row), reverse(L.actor.bias_offset(last) + row)) << "head row " << row;
+  }
+  // The logit biases: sum over the allowed samples of alpha (p_k - q_k) / (n (1 + lambda)).
+  const double lam = config.uses_cost() ? lambda : 0.0;
+  const double w = 1.0 / (config.batch_size * (1.0 + lam));
+  double keep = 0.0, change = 0.0;
+  int allowed = 0;
+  for (int i = 0; i < config.batch_size; ++i) {
+    if (batch.allowed(i) < 0.5) continue;
+    ++allowed;
+    const double q = change_target(*F, batch, i, lam);
+    keep += w * config.alpha * (F->policy().p0(i) - (1.0 - q));
+    change += w * config.alpha * (F->policy().p1(i) - q);
+  }
+  ASSERT_GT(allowed, 0);
+  const auto bias = L.actor.bias_offset(last);
+  EXPECT_NEAR(forward(bias + 2), keep, 1e-12);
+  EXPECT_NEAR(forward(bias + 3), change, 1e-12);
+  EXPECT_GT(std::abs(change), 1e-6) << "a vacuous check: p equals q on this batch";
+  EXPECT_NE(forward(bias + 3), reverse(bias + 3));
+  // Masked samples give no logit gradient in this mode either.
+  batch.allowed.setZero();
+  F->compute_actor_grads(batch, noise, lambda);
+  EXPECT_EQ(F->actor_grad(bias + 2), 0.0);
+  EXPECT_EQ(F->actor_grad(bias + 3), 0.0);
+}
+
+TEST_P(GradientCheck, ASaturatedHeadTheCriticsDisagreeWithMovesOnlyWithTheForwardKl) {
+  // The change logit 30 below keep (p_change about 1e-13) while both reward critics value a change 20 above keeping:
+  // the reverse KL's logit gradient carries p_change and all but vanishes; the forward KL's is alpha (p - q), about
+  // -alpha per allowed sample, so gradient descent raises the change logit.
+  Learner& L = *learner;
+  const int last = L.actor.num_layers() - 1;
+  L.actor.bias(last)(3) -= 30.0;
+  for (auto* q : {&L.q1, &L.q2}) q->bias(q->num_layers() - 1)(1) += 20.0;
+  batch.allowed.setOnes();
+  L.compute_actor_grads(batch, noise, lambda);
+  auto F = forward_kl_copy(config, L);
+  F->compute_actor_grads(batch, noise, lambda);
+  const double scale = config.alpha / (1.0 + (config.uses_cost() ? lambda : 0.0));
+  const auto bias = L.actor.bias_offset(last) + 3;
+  EXPECT_LT(std::abs(L.actor_grad(bias)), 1e-6 * scale) << "reverse KL";
+  EXPECT_NEAR(F->actor_grad(bias), -scale, 0.02 * scale) << "forward KL";
+}
+
 INSTANTIATE_TEST_SUITE_P(Variants, GradientCheck,
                          ::testing::Values(Case{Algorithm::kPasacPidLag, true}, Case{Algorithm::kPasacPidLag, false},
                                            Case{Algorithm::kPasac, true},

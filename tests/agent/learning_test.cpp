@@ -88,6 +88,7 @@ PasacConfig task_config(Algorithm algorithm) {
 
 struct Score {
   double mean_return = 0, mean_cost = 0;
+  int escapes = 0, missed_escapes = 0;  // allowed steps in a hazard lane beside a clear one: changed, stayed
 };
 
 // Mean return and cost per episode of `act` over n episodes.
@@ -99,7 +100,10 @@ Score evaluate(Act act, int episodes, std::uint64_t seed) {
   for (int e = 0; e < episodes; ++e) {
     auto s = task.reset(rng);
     for (bool done = false; !done;) {
-      const auto step = task.step(act(s, task.lane_change_allowed()), rng);
+      const bool escape = task.lane_change_allowed() && s[0] > 0.5 && s[1] < 0.5;
+      const HybridAction a = act(s, task.lane_change_allowed());
+      if (escape) (a.lane_change == 1 ? score.escapes : score.missed_escapes) += 1;
+      const auto step = task.step(a, rng);
       score.mean_return += step.reward;
       score.mean_cost += step.cost;
       s = step.state;
@@ -112,8 +116,10 @@ Score evaluate(Act act, int episodes, std::uint64_t seed) {
 }
 
 // Trains for env_steps steps (one gradient step per env step after learning_starts) and returns the agent.
-std::unique_ptr<PasacAgent> train(Algorithm algorithm, int env_steps) {
-  const PasacConfig config = task_config(algorithm);
+std::unique_ptr<PasacAgent> train(Algorithm algorithm, int env_steps,
+                                  LaneChangeHeadLoss head_loss = LaneChangeHeadLoss::kReverseKl) {
+  PasacConfig config = task_config(algorithm);
+  config.lane_change_head_loss = head_loss;
   auto agent = std::make_unique<PasacAgent>(config, task_low(), task_high());
   HazardLaneTask task;
   Rng env_rng(99);
@@ -169,6 +175,21 @@ TEST(Learning, PasacBeatsRandomAndPidLagHoldsTheCostDown) {
   EXPECT_GT(pidlag->lambda(), 0.0);
   // ... while still doing better than random.
   EXPECT_GT(pidlag_score.mean_return, random.mean_return + 5.0);
+}
+
+TEST(Learning, BothLaneChangeHeadLossesLearnToLeaveAHazardLane) {
+  // On allowed steps in a hazard lane beside a clear one, changing lane pays about 1 per step until the hazard
+  // moves; a random head changes on half of them. Both losses learn to change on almost all.
+  const int steps = 6000;
+  for (const auto loss : {LaneChangeHeadLoss::kReverseKl, LaneChangeHeadLoss::kForwardKl}) {
+    auto agent = train(Algorithm::kPasac, steps, loss);
+    const Score score = evaluate([&](const auto& s, bool allowed) { return agent->act(s, allowed, true); }, 50, 5);
+    std::printf("%s: return %.2f, escapes %d, missed %d\n", lane_change_head_loss_name(loss).c_str(),
+                score.mean_return, score.escapes, score.missed_escapes);
+    ASSERT_GT(score.escapes + score.missed_escapes, 20) << "too few hazard states to judge";
+    EXPECT_LT(score.missed_escapes, 0.1 * (score.escapes + score.missed_escapes)) << lane_change_head_loss_name(loss);
+    EXPECT_GT(score.mean_return, 0.0) << lane_change_head_loss_name(loss);
+  }
 }
 
 }  // namespace

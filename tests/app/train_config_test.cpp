@@ -123,6 +123,23 @@ TEST(TrainConfig, EgoLaneChangeModeIsReadWrittenAndChecked) {
   }
 }
 
+TEST(TrainConfig, LaneChangeHeadLossIsReadWrittenAndChecked) {
+  EXPECT_EQ(default_config("pasac_pidlag").agent.lane_change_head_loss, agent::LaneChangeHeadLoss::kReverseKl);
+  EXPECT_EQ(default_config("pasac").agent.lane_change_head_loss, agent::LaneChangeHeadLoss::kReverseKl);
+  TrainConfig c = default_config("pasac_pidlag");
+  EXPECT_NE(to_toml(c).find("\nlane_change_head_loss = \"reverse_kl\"\n"), std::string::npos);
+  apply_overrides(c, {"agent.lane_change_head_loss=forward_kl"});
+  EXPECT_EQ(c.agent.lane_change_head_loss, agent::LaneChangeHeadLoss::kForwardKl);
+  const std::string text = to_toml(c);
+  EXPECT_NE(text.find("\nlane_change_head_loss = \"forward_kl\"\n"), std::string::npos) << text;
+  const TrainConfig back = load_config(write_temp("lc_config_head_loss.toml", text), {});
+  EXPECT_EQ(back.agent.lane_change_head_loss, agent::LaneChangeHeadLoss::kForwardKl);
+  EXPECT_EQ(to_toml(back), text);
+  expect_error("[agent]\nlane_change_head_loss = \"kl\"\n", {},
+               "agent.lane_change_head_loss: unknown lane_change_head_loss 'kl' (expected reverse_kl or forward_kl)");
+  expect_error("[agent]\nlane_change_head_loss = 1\n", {}, "agent.lane_change_head_loss: expected a string");
+}
+
 TEST(TrainConfig, PidSmoothingAndPhaseInputAreReadWrittenAndChecked) {
   const TrainConfig d = default_config("pasac_pidlag");
   EXPECT_EQ(d.agent.pid.delta_p_ema_alpha, 0.0);

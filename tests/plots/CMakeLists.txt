@@ -5,3 +5,5 @@ add_test(NAME plots_episode_returns COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SO
 set_tests_properties(plots_episode_returns PROPERTIES LABELS "python" TIMEOUT 60)
 add_test(NAME plots_probe COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_probe.py)
 set_tests_properties(plots_probe PROPERTIES LABELS "python" TIMEOUT 60)
+add_test(NAME plots_pilot_verdict COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pilot_verdict.py)
+set_tests_properties(plots_pilot_verdict PROPERTIES LABELS "python" TIMEOUT 60)
