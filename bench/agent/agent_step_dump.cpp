@@ -111,6 +111,7 @@ json config_json(const PasacConfig& c) {
           {"normalize_observations", c.normalize_observations},
           {"critic_action_scaled", c.critic_action_scaled},
           {"actor_sees_accel", c.actor_sees_accel},
+          {"lane_change_head_loss", lc::agent::lane_change_head_loss_name(c.lane_change_head_loss)},
           {"pid",
            {{"kp", c.pid.kp},
             {"ki", c.pid.ki},
@@ -243,6 +244,7 @@ int main(int argc, char** argv) {
   config.seed = 7;
   int hidden = 256, transitions = 2000, warmup = 3;
   bool critic_action_raw = false, actor_blind_accel = false, no_normalize = false, logprob_without_scale = false;
+  bool forward_kl = false;
   config.pid.kp = 0.05;  // gains large enough that the step moves lambda visibly
   config.pid.ki = 0.01;
   config.pid.kd = 0.02;
@@ -262,6 +264,7 @@ int main(int argc, char** argv) {
   app.add_flag("--actor-blind-accel", actor_blind_accel, "the actor's a_ego input is held at 0");
   app.add_flag("--no-normalize", no_normalize, "states are not scaled");
   app.add_flag("--logprob-without-scale", logprob_without_scale, "log pi_c leaves out -log k");
+  app.add_flag("--lane-change-forward-kl", forward_kl, "the lane-change logits minimise the forward KL (agent.lane_change_head_loss)");
   CLI11_PARSE(app, argc, argv);
   try {
     config.algorithm = lc::agent::parse_algorithm(algorithm);
@@ -273,6 +276,7 @@ int main(int argc, char** argv) {
     config.actor_sees_accel = !actor_blind_accel;
     config.normalize_observations = !no_normalize;
     config.logprob_includes_scale = !logprob_without_scale;
+    if (forward_kl) config.lane_change_head_loss = lc::agent::LaneChangeHeadLoss::kForwardKl;
     if (transitions < config.batch_size)
       throw std::invalid_argument("--transitions (" + std::to_string(transitions) + ") must be at least --batch (" +
                                   std::to_string(config.batch_size) + ")");

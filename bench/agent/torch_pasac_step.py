@@ -64,6 +64,7 @@ class StepConfig:
     pid_cost_limit: float = 0.0              # d, cost units per episode
     pid_lambda_init: float = 0.001           # lambda before the first update
     pid_positional: bool = True              # positional form (else incremental)
+    lane_change_forward_kl: bool = False     # the logits minimise the cross-entropy to softmax(v / alpha) instead
 
     @staticmethod
     def from_manifest(c):
@@ -78,7 +79,8 @@ class StepConfig:
             normalize_observations=c["normalize_observations"], critic_action_scaled=c["critic_action_scaled"],
             actor_sees_accel=c["actor_sees_accel"], pid_kp=c["pid"]["kp"], pid_ki=c["pid"]["ki"],
             pid_kd=c["pid"]["kd"], pid_cost_limit=c["pid"]["cost_limit"], pid_lambda_init=c["pid"]["lambda_init"],
-            pid_positional=c["pid"]["form"] == "positional")
+            pid_positional=c["pid"]["form"] == "positional",
+            lane_change_forward_kl=c.get("lane_change_head_loss", "reverse_kl") == "forward_kl")
 
 
 def mlp(sizes, dtype):
@@ -156,6 +158,8 @@ class PolicyOut:
 class ActorLoss:
     """The actor loss of a batch and its parts."""
     loss: torch.Tensor     # (L_r + lambda L_c) / (1 + lambda)
+    grad_loss: torch.Tensor  # what the actor's gradient is taken of: loss, or with the forward-KL lane-change head
+                             # the same with the logits' part replaced by the cross-entropy to the detached target
     loss_r: torch.Tensor   # L_r
     loss_c: torch.Tensor   # L_c (0 for PASAC)
     r_terms: torch.Tensor  # per-sample terms of L_r, (B,)
@@ -267,13 +271,21 @@ class PasacTorch:
         c_terms = (pol.p * self.critics[2](x)).sum(1) if c.uses_cost else torch.zeros_like(r_terms)
         loss_r, loss_c = r_terms.mean(), c_terms.mean()
         loss = (loss_r + lam * loss_c) / (1.0 + lam)
-        return ActorLoss(loss, loss_r, loss_c, r_terms, c_terms, pol)
+        grad_loss = loss
+        if c.lane_change_forward_kl:
+            # v_d = min Q_d - lambda Qc_d; the continuous head sees sum_d p_d (-v_d) with p held fixed, the logits
+            # alpha sum_d -q_d log p_d with q = softmax(v / alpha) held fixed (masked rows: log p is constant 0).
+            v = q_min - lam * self.critics[2](x) if c.uses_cost else q_min
+            q = torch.softmax(v.detach() / c.alpha, dim=1)
+            terms = (pol.p.detach() * -v).sum(1) + c.alpha * pol.logp_c - c.alpha * (q * pol.logp).sum(1)
+            grad_loss = terms.mean() / (1.0 + lam)
+        return ActorLoss(loss, grad_loss, loss_r, loss_c, r_terms, c_terms, pol)
 
     def actor_grads(self, b, noise, lam):
         """Actor loss, its gradient left in .grad (none is formed for the critics' weights)."""
         out = self.actor_loss(b, noise, lam)
         params = list(self.actor.parameters())
-        grads = torch.autograd.grad(out.loss, params)
+        grads = torch.autograd.grad(out.grad_loss, params)
         for p, g in zip(params, grads):
             p.grad = g
         return out

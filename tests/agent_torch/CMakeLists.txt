@@ -11,6 +11,8 @@ set(cases
   "pasac_step|-|--algorithm pasac --seed 2"
   "options_step|-|--seed 11 --warmup 5 --log-std-max -0.03 --critic-action-raw --actor-blind-accel --logprob-without-scale --pid-form incremental"
   "unscaled_first_step|-|--seed 3 --warmup 0 --no-normalize --batch 64 --hidden 64 --transitions 500"
+  "forward_kl_step|-|--seed 5 --lane-change-forward-kl"
+  "forward_kl_pasac_step|-|--algorithm pasac --seed 6 --lane-change-forward-kl --critic-action-raw"
   "perturbed_gradient_caught|grad.q1.layer2.weight|--seed 7"
   "perturbed_actor_step_caught|after.actor.layer1.weight|--seed 7")
 foreach(entry IN LISTS cases)
