@@ -12,7 +12,8 @@ docs/design_choices.md, Evaluation) and prints a markdown breakdown per trace fi
   traffic ahead (a leader within 100 m, 100-200 m, none but a vehicle ahead on the other lane, nothing ahead on
   either lane: a gap of 200 m is no vehicle within the sensing range); the ego's place on the road (before 800 m,
   or from where the road's end at 1000 m is within the 200 m sensing range and vehicles ahead leave the network);
-  the time in the episode (first step, first second, 1-10 s, later); the acceleration regime; the size of the
+  the time in the episode (first step, first second, 1-10 s, later), with the least jerk of the speed-up (2 x the
+  peak executed acceleration of each episode's first 10 s); the acceleration regime; the size of the
   step change (|delta a| bins). Each split gives the share of steps, the mean jerk on those steps
   and their contribution (the contributions of a split's complementary parts add up to the total jerk; the phase
   table also lists each phase, and phase 0 without the episode's first step);
@@ -56,6 +57,7 @@ import numpy as np
 STEP_S = 0.1           # SUMO step, s
 DECISION_PERIOD = 10   # steps per decision phase
 A_LOW, A_HIGH = -9.8, 5.0  # acceleration bounds, m/s^2
+START_STEPS = 100      # the speed-up from the start at 8.33 m/s: the first 10 s
 GAP_JUMP_M = 3.0       # an input gap changing by more than this between consecutive states is a jump, m
 LC_WINDOW_STEPS = 10   # +-1 s around an executed lane change
 LEADER_NEAR_M = 25.0   # the reward's r_dis / r_spd threshold, m
@@ -207,6 +209,12 @@ def breakdown(name, t):
                                     ("1-10 s", (st > 10) & (st <= 100)), ("after 10 s", st > 100),
                                     ("after 10 s, smooth inputs, no lane change within 1 s",
                                      (st > 100) & ~v["jump"] & ~v["near_lc"])])))
+    start = st <= START_STEPS
+    peaks = np.array([max(0.0, v["a"][(v["episode"] == e) & start].max(initial=0.0)) for e in eps])
+    out.append(f"the speed-up: the executed acceleration's peak in the first {START_STEPS * STEP_S:g} s has a median of "
+               f"{np.median(peaks):.2f} m/s^2 (max {peaks.max():.2f}); rising from a_0 = 0 to a peak p and coming back "
+               f"moves a by at least 2 p, {2 * peaks.sum() / n / STEP_S:.3f} m/s^3 of the avg jerk, against the "
+               f"{abs_da[start].sum() / n / STEP_S:.3f} the first {START_STEPS * STEP_S:g} s carry\n")
     out.append(table("acceleration regime (executed a of the step)",
                      split_rows(v, [("a > 0.5", v["a"] > 0.5), ("-0.5 <= a <= 0.5", np.abs(v["a"]) <= 0.5),
                                     ("a < -0.5", v["a"] < -0.5)])))

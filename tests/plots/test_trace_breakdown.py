@@ -64,6 +64,24 @@ class FirstEpisodesTest(unittest.TestCase):
 
 
 class TrafficAheadTest(unittest.TestCase):
+    def test_the_speed_up_floor_is_twice_the_peak(self):
+        # Episode 0 ramps to 2 m/s^2 and back in its first 10 s, episode 1 to 4 with a wiggle: the floor is
+        # 2 x (2 + 4) over all 2 x 150 steps, the first 10 s carry the ramps and the wiggle.
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "x_d10.csv")
+            ramp = [0.5, 1.0, 1.5, 2.0, 1.5, 1.0, 0.5] + [0.0] * 143
+            wiggle = [2.0, 4.0, 3.0, 4.0, 2.0] + [0.0] * 145
+            with open(path, "w") as f:
+                f.write(",".join(HEADER) + "\n")
+                f.write("\n".join(rows(0, ramp, False) + rows(1, wiggle, False)) + "\n")
+            out = io.StringIO()
+            with contextlib.redirect_stdout(out):
+                trace_breakdown.main([path])
+            line = [l for l in out.getvalue().splitlines() if l.startswith("the speed-up")][0]
+            self.assertIn("a median of 3.00 m/s^2 (max 4.00)", line)
+            self.assertIn(f"{2 * 6 / 300 / 0.1:.3f} m/s^3 of the avg jerk", line)
+            self.assertIn(f"against the {(4 + 4 + 2 + 4) / 300 / 0.1:.3f} the first 10 s carry", line)
+
     def test_empty_road_braking_near_the_road_end_is_split_out(self):
         with tempfile.TemporaryDirectory() as tmp:
             path = os.path.join(tmp, "y_d10.csv")
