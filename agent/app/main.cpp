@@ -118,14 +118,22 @@ int main(int argc, char** argv) {
 
   // --- critics ---
   auto* critics_cmd = app.add_subcommand(
-      "critics", "what a checkpoint's critics value on one state of an eval trace, over a grid of accelerations");
+      "critics", "what a checkpoint's critics value on one state of an eval trace, over a grid of accelerations; "
+                 "with --decisions, the lane-change choice of its actor and of its critics on every decision step");
   CriticProbeOptions critics_options;
+  int critics_episode = 0, critics_step = 0;
   critics_cmd->add_option("--checkpoint", critics_options.checkpoint_path, "training checkpoint (checkpoints/*.ckpt)")
       ->required();
   critics_cmd->add_option("--trace", critics_options.trace_path, "trace of agent eval (OUT/traces/<label>_d<density>.csv)")
       ->required();
-  critics_cmd->add_option("--episode", critics_options.episode, "episode of the trace (default 0)");
-  critics_cmd->add_option("--step", critics_options.step, "step of the episode whose state is read")->required();
+  auto* critics_episode_opt = critics_cmd->add_option("--episode", critics_episode, "episode of the trace (default 0)");
+  auto* critics_step_opt =
+      critics_cmd->add_option("--step", critics_step, "step of the episode whose state is read (not with --decisions)");
+  critics_cmd->add_flag("--decisions", critics_options.decisions,
+                        "one row per decision step where a lane change is allowed: the actor's acceleration and "
+                        "lane-change probability, the critics' v = min(Q1, Q2) - lambda Qc of keeping and changing "
+                        "there, and their soft-greedy probability of changing softmax(v / alpha)");
+  critics_cmd->add_flag("--all-episodes", critics_options.all_episodes, "with --decisions: every episode of the trace");
   critics_cmd->add_option("--accel-grid", critics_options.accel_grid,
                           "FROM:TO:COUNT accelerations, m/s^2 (default -9.8:5:75)");
   critics_cmd->add_option("--state", critics_options.overrides, "NAME=VALUE: set a state entry (repeatable)");
@@ -160,7 +168,11 @@ int main(int argc, char** argv) {
       std::cout << "exported " << checkpoint_path << " -> " << policy_out << "\n";
       return 0;
     }
-    if (*critics_cmd) return probe_critics(critics_options);
+    if (*critics_cmd) {
+      if (critics_episode_opt->count() > 0) critics_options.episode = critics_episode;
+      if (critics_step_opt->count() > 0) critics_options.step = critics_step;
+      return probe_critics(critics_options);
+    }
     if (*probe_cmd) {
       if (probe_episode_opt->count() > 0) probe_options.episode = probe_episode;
       if (probe_step_opt->count() > 0) probe_options.step = probe_step;

@@ -90,10 +90,71 @@ int probe(const ProbeOptions& options) {
   return 0;
 }
 
-int probe_critics(const CriticProbeOptions& options) {
+namespace {
+
+// `agent critics --decisions`: the lane-change choice of the actor and of the critics on every decision step.
+int probe_lane_choices(const CriticProbeOptions& options) {
+  if (options.step || options.accel_grid != CriticProbeOptions{}.accel_grid)
+    throw std::invalid_argument("--decisions reads every decision step at the actor's acceleration: give it without "
+                                "--step and --accel-grid");
+  if (options.all_episodes && options.episode)
+    throw std::invalid_argument("--all-episodes reads every episode: give it without --episode");
   const auto agent = agent::PasacAgent::load_checkpoint(options.checkpoint_path);
-  const auto episode = read_trace_episode(options.trace_path, options.episode);
-  const TraceObservation* at = &observation_at(episode, options.step);
+  agent::Policy actor = agent->make_policy();
+  TraceEpisodes episodes;
+  if (options.all_episodes)
+    episodes = read_trace(options.trace_path);
+  else
+    episodes[options.episode.value_or(0)] = read_trace_episode(options.trace_path, options.episode.value_or(0));
+  TableOut table(options.out_path);
+  std::ostream& out = table.stream();
+  out << "episode,step";
+  for (const char* name : kStateNames) out << ',' << name;
+  out << ",accel_actor_mps2,p_change,v_keep,v_change,target_p_change,lambda\n";
+  int decisions = 0, differ = 0, saturated = 0;
+  for (auto& [index, episode] : episodes) {
+    for (auto& o : episode) {
+      for (const auto& text : options.overrides) apply_state_override(o.state, text);
+      StepResult obs;
+      obs.episode_step = o.step;
+      const int phase = steps_to_decision(obs);
+      if (phase != 0 || !o.lane_change_allowed || o.traced_lane_change < 0) continue;  // < 0: the last state, no action
+      const agent::LaneChoiceReading r = read_lane_choice(*agent, actor, o.state, phase);
+      ++decisions;
+      if ((r.p_change >= 0.5) != (r.target_p_change >= 0.5)) {
+        ++differ;
+        // the actor's probability of the critics' choice
+        if ((r.target_p_change >= 0.5 ? r.p_change : 1.0 - r.p_change) < 0.01) ++saturated;
+      }
+      std::string row = fmt::format("{},{}", index, o.step);
+      for (double v : o.state) {
+        row += ',';
+        put_exact_number(row, v);
+      }
+      for (double v : {r.accel_mps2, r.p_change, r.v_keep, r.v_change, r.target_p_change, agent->lambda()}) {
+        row += ',';
+        put_exact_number(row, v);
+      }
+      out << row << "\n";
+    }
+  }
+  if (!out) throw std::runtime_error("cannot write the lane-choice table");
+  std::cerr << fmt::format("{} decision steps of {} episode(s): the actor and its critics' soft-greedy target choose "
+                           "differently (probability >= 0.5) on {}; on {} of those the actor gives the critics' choice "
+                           "a probability below 0.01\n",
+                           decisions, episodes.size(), differ, saturated);
+  return 0;
+}
+
+}  // namespace
+
+int probe_critics(const CriticProbeOptions& options) {
+  if (options.decisions) return probe_lane_choices(options);
+  if (options.all_episodes) throw std::invalid_argument("--all-episodes is only used with --decisions");
+  if (!options.step) throw std::invalid_argument("--step is needed (the state to read), or --decisions");
+  const auto agent = agent::PasacAgent::load_checkpoint(options.checkpoint_path);
+  const auto episode = read_trace_episode(options.trace_path, options.episode.value_or(0));
+  const TraceObservation* at = &observation_at(episode, *options.step);
   auto state = at->state;
   for (const auto& text : options.overrides) apply_state_override(state, text);
   StepResult obs;
@@ -108,7 +169,7 @@ int probe_critics(const CriticProbeOptions& options) {
   std::ostream& out = table.stream();
   out << "episode,step,steps_to_decision,accel_mps2,q_keep,q_change,qc_keep,qc_change,lambda,actor_accel_mps2\n";
   for (const auto& r : readings) {
-    std::string row = fmt::format("{},{},{}", options.episode, at->step, phase);
+    std::string row = fmt::format("{},{},{}", options.episode.value_or(0), at->step, phase);
     for (double v : {r.accel_mps2, r.q_keep, r.q_change, r.qc_keep, r.qc_change, agent->lambda(), actor_accel}) {
       row += ',';
       put_exact_number(row, v);

@@ -26,19 +26,25 @@ struct ProbeOptions {
 // Returns 0; throws std::exception naming the problem (bad option, unreadable file, bad trace row).
 int probe(const ProbeOptions& options);
 
-// What `agent critics` reads: a checkpoint's critics on one recorded state, over a grid of accelerations.
+// What `agent critics` reads: a checkpoint's critics on one recorded state, over a grid of accelerations; or, with
+// decisions, the lane-change choice of its actor and of its critics on every decision step.
 struct CriticProbeOptions {
   std::string checkpoint_path;             // training checkpoint (latest.ckpt or step_N.ckpt)
   std::string trace_path;                  // trace of agent eval
-  int episode = 0;                         // episode of the trace
-  int step = 0;                            // step of the episode whose state is read
+  std::optional<int> episode;              // episode of the trace (0 when not given)
+  std::optional<int> step;                 // step of the episode whose state is read (needed without decisions)
+  bool decisions = false;                  // one row per decision step where a lane change is allowed
+  bool all_episodes = false;               // with decisions: every episode of the trace (not with episode)
   std::string accel_grid = "-9.8:5:75";    // FROM:TO:COUNT, m/s^2, within [b - k, b + k]
   std::vector<std::string> overrides;      // NAME=VALUE, set in the state
   std::string out_path;                    // CSV to write; empty: standard output
 };
 
 // Writes one row per acceleration: min(Q1, Q2) and Qc for keeping and changing lane, with the checkpoint's lambda
-// and its actor's own deterministic acceleration on that state. Returns 0; throws std::exception naming the problem.
+// and its actor's own deterministic acceleration on that state. With decisions: one row per decision step (the
+// actor's acceleration and lane-change probability, the critics' v = min(Q1, Q2) - lambda Qc of each choice there and
+// their soft-greedy probability of changing), and on standard error how often the two choices differ. Returns 0;
+// throws std::exception naming the problem.
 int probe_critics(const CriticProbeOptions& options);
 
 }  // namespace lc::app

@@ -60,4 +60,19 @@ std::vector<CriticReading> read_critics(const PasacAgent& agent, std::span<const
   return out;
 }
 
+LaneChoiceReading read_lane_choice(const PasacAgent& agent, Policy& actor, std::span<const double> raw_state,
+                                   int steps_to_decision) {
+  const ActorReading a = actor.read(raw_state, true, steps_to_decision);
+  const CriticReading c = read_critics(agent, raw_state, steps_to_decision, {a.deterministic.accel_mps2}).front();
+  const PasacConfig& config = agent.config();
+  const double lambda = config.uses_cost() ? agent.lambda() : 0.0;
+  LaneChoiceReading r;
+  r.accel_mps2 = a.deterministic.accel_mps2;
+  r.p_change = a.p_change;
+  r.v_keep = c.q_keep - lambda * c.qc_keep;
+  r.v_change = c.q_change - lambda * c.qc_change;
+  r.target_p_change = 1.0 / (1.0 + std::exp((r.v_keep - r.v_change) / config.alpha));
+  return r;
+}
+
 }  // namespace lc::agent

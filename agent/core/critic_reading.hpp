@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pasac_agent.hpp"
+#include "policy.hpp"
 
 namespace lc::agent {
 
@@ -24,5 +25,20 @@ struct CriticReading {
 // outside [b - k, b + k].
 std::vector<CriticReading> read_critics(const PasacAgent& agent, std::span<const double> raw_state,
                                         int steps_to_decision, const std::vector<double>& accels_mps2);
+
+// The lane-change choice on one state: the actor's, and the soft-greedy target of its critics that both
+// lane-change losses (agent.lane_change_head_loss) have as their minimum.
+struct LaneChoiceReading {
+  double accel_mps2 = 0.0;       // the actor's deterministic a_c, m/s^2; the critics are read there
+  double p_change = 0.0;         // the actor's lane-change probability (before any mask)
+  double v_keep = 0.0;           // min(Q1, Q2) - lambda Qc of keeping (PASAC: min(Q1, Q2))
+  double v_change = 0.0;         // the same of changing
+  double target_p_change = 0.0;  // softmax(v / alpha) of changing, alpha the checkpoint's
+};
+
+// The lane-change choice of agent's critics and of actor (the agent's own, Policy from make_policy()) on raw_state
+// with the phase input of steps_to_decision, with the agent's lambda. Throws std::invalid_argument as read_critics.
+LaneChoiceReading read_lane_choice(const PasacAgent& agent, Policy& actor, std::span<const double> raw_state,
+                                   int steps_to_decision);
 
 }  // namespace lc::agent

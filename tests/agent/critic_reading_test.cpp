@@ -70,5 +70,33 @@ TEST(CriticReading, PasacHasNoCostCriticAndBadInputIsRefused) {
   EXPECT_THROW(read_critics(agent, s, 0, {0.0}), std::invalid_argument);
 }
 
+TEST(CriticReading, LaneChoiceIsTheActorsAndItsCriticsSoftGreedyTarget) {
+  PasacConfig config = tiny_agent_config(Algorithm::kPasacPidLag);
+  config.pid.lambda_init = 0.8;
+  PasacAgent agent(config, state_low(), state_high());
+  ASSERT_GT(agent.lambda(), 0.0);
+  Policy actor = agent.make_policy();
+  const std::array<double, 10> s{13.0, 40.0, 16.5, 20.0, 13.3, 23.8, 12.9, 147.0, 14.75, -0.03};
+  const ActorReading a = actor.read(s, true, 0);
+  const LaneChoiceReading r = read_lane_choice(agent, actor, s, 0);
+  EXPECT_EQ(r.accel_mps2, a.deterministic.accel_mps2);
+  EXPECT_EQ(r.p_change, a.p_change);
+  const auto q = reference(agent, s, 0.0, r.accel_mps2);
+  const double lam = agent.lambda();
+  EXPECT_NEAR(r.v_keep, std::min(q[0][0], q[1][0]) - lam * q[2][0], 1e-6);
+  EXPECT_NEAR(r.v_change, std::min(q[0][1], q[1][1]) - lam * q[2][1], 1e-6);
+  const double target = 1.0 / (1.0 + std::exp((r.v_keep - r.v_change) / agent.config().alpha));
+  EXPECT_NEAR(r.target_p_change, target, 1e-12);
+  EXPECT_GT(r.target_p_change, 0.0);
+  EXPECT_LT(r.target_p_change, 1.0);
+  // PASAC's values have no cost term.
+  PasacAgent pasac(tiny_agent_config(Algorithm::kPasac), state_low(), state_high());
+  Policy pasac_actor = pasac.make_policy();
+  const LaneChoiceReading rp = read_lane_choice(pasac, pasac_actor, s, 0);
+  const auto qp = read_critics(pasac, s, 0, {rp.accel_mps2}).front();
+  EXPECT_EQ(rp.v_keep, qp.q_keep);
+  EXPECT_EQ(rp.v_change, qp.q_change);
+}
+
 }  // namespace
 }  // namespace lc::agent

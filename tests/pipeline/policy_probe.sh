@@ -106,6 +106,28 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
          END { if (n != 38) { print n " rows, expected 38"; bad = 1 } exit bad }' actor="$actor" "$tmp/critics.csv" \
   || fail "the critics table is not one row per grid acceleration"
 
+# agent critics --decisions: one row per decision step of every episode (step a multiple of 10, a lane change
+# allowed), with the actor's acceleration and lane-change probability as its exported policy gives them, the
+# critics' soft-greedy probability in [0, 1], one lambda, and the count on standard error.
+"$agent" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace" --decisions --all-episodes \
+  --out "$tmp/choices.csv" 2>"$tmp/choices.log"
+"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --all-episodes --out "$tmp/replay_all.csv" 2>/dev/null
+awk -F, 'FNR == 1 { for (i = 1; i <= NF; ++i) col[FILENAME, $i] = i; next }
+         FILENAME == p { k = $col[p, "episode"] "," $col[p, "step"]
+                         accel[k] = $col[p, "accel_actor_mps2"]; pc[k] = $col[p, "p_change"]; next }
+         { k = $col[c, "episode"] "," $col[c, "step"]; ++n
+           if ($col[c, "step"] % 10 != 0) { print "row " n " is not a decision step: " k; bad = 1 }
+           if (!(k in accel)) { print "row " n ": no replayed step " k; bad = 1 }
+           if ($col[c, "accel_actor_mps2"] != accel[k] || $col[c, "p_change"] != pc[k]) { print "row " n " actor differs"; bad = 1 }
+           q = $col[c, "target_p_change"]; if (q < 0 || q > 1 || q == "") { print "row " n ": target " q; bad = 1 }
+           if (n == 1) lambda = $col[c, "lambda"]; else if ($col[c, "lambda"] != lambda) { print "lambda differs"; bad = 1 }
+           ++episodes[$col[c, "episode"]] }
+         END { if (n < 4 || length(episodes) != 2) { print n " rows over " length(episodes) " episodes"; bad = 1 }
+               print n > "/dev/stderr"; exit bad }' p="$tmp/replay_all.csv" c="$tmp/choices.csv" \
+  "$tmp/replay_all.csv" "$tmp/choices.csv" 2>"$tmp/choices_n.txt" || { cat "$tmp/choices_n.txt" >&2; fail "the lane-choice table is wrong"; }
+grep -q "^$(tail -1 "$tmp/choices_n.txt") decision steps of 2 episode(s)" "$tmp/choices.log" \
+  || { cat "$tmp/choices.log" >&2; fail "the lane-choice summary does not count the rows"; }
+
 # Bad input: each refused with a message naming it, exit status 1.
 refused_by() {  # WANT SUBCOMMAND ARGS...
   local want="$1" sub="$2"; shift 2
@@ -126,4 +148,9 @@ refused "longitudinal_shield_gap_m must be finite" --policy "$tmp/runs/s1/policy
 refused_by "outside \\[" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace" --step 3 \
   --accel-grid 0:6:4
 refused "wrong magic (expected .LCPOLICY." --policy "$trace" --trace "$trace"
+refused_by "give it without --step and --accel-grid" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" \
+  --trace "$trace" --decisions --step 3
+refused_by "only used with --decisions" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace" \
+  --all-episodes
+refused_by "--step is needed" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace"
 echo "policy probe test passed"
