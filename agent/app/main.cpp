@@ -21,6 +21,16 @@ namespace {
 namespace fs = std::filesystem;
 using namespace lc::app;
 
+// The value of option `name` in argv ("--name VALUE" or "--name=VALUE"), or "" when absent.
+std::string option_value(int argc, char** argv, const std::string& name) {
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == name && i + 1 < argc) return argv[i + 1];
+    if (arg.rfind(name + "=", 0) == 0) return arg.substr(name.size() + 1);
+  }
+  return "";
+}
+
 std::vector<BridgeAddress> parse_bridges(const std::vector<std::string>& texts) {
   std::vector<BridgeAddress> out;
   for (const auto& t : texts) out.push_back(parse_bridge_address(t));
@@ -32,7 +42,12 @@ std::vector<BridgeAddress> parse_bridges(const std::vector<std::string>& texts) 
 int main(int argc, char** argv) {
   // Faster GEMM kernels than OpenBLAS's own pick (blas_kernel.hpp), before any output; probed for the long
   // runs of `train` (and for `kernels`, which says what train would run).
+  // A resumed run keeps the kernels it trained with (agent train --resume DIR; agent kernels --run DIR says which).
   const std::string command = argc > 1 ? argv[1] : "";
+  const std::string run_dir = command == "train"     ? option_value(argc, argv, "--resume")
+                              : command == "kernels" ? option_value(argc, argv, "--run")
+                                                     : "";
+  if (!run_dir.empty()) lc::agent::keep_run_blas_core(run_dir);
   lc::agent::reexec_with_preferred_blas_core(argv, command == "train" || command == "kernels");
   CLI::App app{"agent: PASAC / PASAC-PIDLag for safe lane changes, over traci_bridge"};
   app.require_subcommand(1);
@@ -146,6 +161,8 @@ int main(int argc, char** argv) {
 
   // --- kernels ---
   auto* kernels_cmd = app.add_subcommand("kernels", "print which OpenBLAS kernels run, why, and how they were checked");
+  std::string kernels_run_dir;
+  kernels_cmd->add_option("--run", kernels_run_dir, "a run folder: the kernels `agent train --resume` of it would run");
 
   CLI11_PARSE(app, argc, argv);
 

@@ -176,6 +176,7 @@ class Trainer {
                agent::algorithm_name(config_.agent.algorithm), config_.train.total_steps, config_.train.seed,
                training_reward_includes_collision(config_) ? "with" : "without");
     log_->info("{}", agent::blas_core_description());
+    agent::record_run_blas_core(run_dir_.string());  // the kernels a resume keeps (a run from before it: from now)
   }
 
   void connect_bridges() {

@@ -6,6 +6,9 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
 #include <vector>
 
 #include "blas_check.hpp"
@@ -29,6 +32,16 @@ bool cpu_has_avx512() {
   return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") &&
          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
          __builtin_cpu_supports("avx512vl");
+}
+
+// True when this CPU runs the OpenBLAS kernel set `core`: the AVX-512 sets need AVX-512, the AVX2 / AVX sets AVX2
+// (every CPU the agent's own AVX2 loops run on), the SSE sets any x86-64 CPU. Unknown names: false.
+bool cpu_runs_core(const std::string& core) {
+  __builtin_cpu_init();
+  if (core == "SkylakeX" || core == "Cooperlake" || core == "SapphireRapids") return cpu_has_avx512();
+  if (core == "Haswell" || core == "Zen" || core == "Excavator" || core == "Sandybridge")
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return core == "Prescott" || core == "Nehalem" || core == "Core2";
 }
 
 // Kernel sets timed against the machine's AVX2 ones when the CPU has no AVX-512: both run on every CPU with
@@ -124,10 +137,37 @@ std::string preferred_blas_core(bool probe) {
   return probe ? fastest_probed_core(running) : "";
 }
 
+void keep_run_blas_core(const std::string& run_dir) {
+  const std::string choice = env_or("LC_BLAS_CORE", "auto");
+  if (choice != "auto" && choice != "") return;
+  const std::filesystem::path path = std::filesystem::path(run_dir) / kRunBlasCoreFile;
+  std::ifstream in(path);
+  if (!in) return;  // a run from before the file: the choice stays LC_BLAS_CORE's, and the trainer writes the file
+  std::string core;
+  std::getline(in, core);
+  if (cpu_runs_core(core)) {
+    setenv("LC_BLAS_CORE", core.c_str(), 1);
+    setenv("LC_BLAS_RUN_CORE", ("the run's kernels (" + path.string() + ")").c_str(), 1);
+  } else {
+    setenv("LC_BLAS_RUN_CORE", (path.string() + " names '" + core + "', which this CPU does not run: kernels chosen "
+                                "anew, so the resumed run does not continue bit for bit").c_str(), 1);
+  }
+}
+
+void record_run_blas_core(const std::string& run_dir) {
+  const std::filesystem::path path = std::filesystem::path(run_dir) / kRunBlasCoreFile;
+  if (std::filesystem::exists(path)) return;
+  std::ofstream out(path, std::ios::trunc);
+  out << blas_core_name() << "\n";
+  out.close();
+  if (!out) throw std::runtime_error(path.string() + ": cannot write the run's OpenBLAS kernels");
+}
+
 std::string blas_core_description() {
   return "OpenBLAS kernels " + blas_core_name() + " (LC_BLAS_CORE=" + env_or("LC_BLAS_CORE", "auto") +
          ", OPENBLAS_CORETYPE=" + env_or("OPENBLAS_CORETYPE", "unset") +
-         (env_or("LC_BLAS_REEXEC", "") == "1" ? ", set by the agent" : "") + ")" +
+         (env_or("LC_BLAS_REEXEC", "") == "1" ? ", set by the agent" : "") +
+         (std::getenv("LC_BLAS_RUN_CORE") != nullptr ? "; " + env_or("LC_BLAS_RUN_CORE", "") : "") + ")" +
          (std::getenv("LC_BLAS_PROBED") != nullptr ? "; GEMM rates probed: " + env_or("LC_BLAS_PROBED", "") : "") +
          (std::getenv("LC_BLAS_CHECK") != nullptr ? "; " + env_or("LC_BLAS_CHECK", "") : "") +
          "; other loops: " + nn::kernels::instruction_set();

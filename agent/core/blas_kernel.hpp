@@ -29,6 +29,20 @@ double blas_gemm_gflops();
 // One line saying which kernels run and why, and which instruction set the other loops use (for logs).
 std::string blas_core_description();
 
+// File in a training run's folder naming the OpenBLAS kernels it trained with (one line, e.g. "Excavator").
+inline constexpr const char* kRunBlasCoreFile = "blas_kernels.txt";
+
+// Makes a run that resumes from run_dir keep the kernels it trained with: when LC_BLAS_CORE is unset or "auto" and
+// run_dir/kRunBlasCoreFile names a kernel set this CPU runs, sets LC_BLAS_CORE to it (the next
+// reexec_with_preferred_blas_core then switches to it and checks it, as for any choice). A set the CPU cannot run,
+// or an unreadable file, leaves the choice to LC_BLAS_CORE and is said by blas_core_description(). Floats from
+// other kernels round differently, so a resume on other kernels does not continue the run bit for bit.
+void keep_run_blas_core(const std::string& run_dir);
+
+// Writes run_dir/kRunBlasCoreFile with the running kernels unless it exists. Throws std::runtime_error naming the
+// file when it cannot be written.
+void record_run_blas_core(const std::string& run_dir);
+
 // Re-executes this program (same pid, same arguments) with OPENBLAS_CORETYPE = preferred_blas_core() when
 // that is set (LC_BLAS_REEXEC=1 marks the second run). The second run checks the kernels against plain
 // loops (blas_check.hpp); on a mismatch it re-executes once more with the machine's OPENBLAS_CORETYPE

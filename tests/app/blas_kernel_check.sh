@@ -22,6 +22,24 @@ echo "failed:   $failed"
 grep -q "^OpenBLAS kernels $machine_core " <<<"$failed" || fail "after a failed check the agent did not go back to $machine_core"
 grep -q "FAILED the check against plain loops" <<<"$failed" || fail "the description does not say the check failed"
 grep -q "warning: OpenBLAS $other kernels FAILED" <<<"$warning" || fail "no warning on stderr"
+# A resumed run keeps the kernels it trained with (blas_kernels.txt in its folder) unless LC_BLAS_CORE says otherwise;
+# a set this CPU cannot run is refused with a message, and a folder without the file leaves the choice as it was.
+run_dir="$(mktemp -d)"
+trap 'rm -rf "$run_dir"' EXIT
+echo "$other" > "$run_dir/blas_kernels.txt"
+resumed="$(env -u LC_BLAS_CORE "$agent" kernels --run "$run_dir")"
+echo "resumed:  $resumed"
+grep -q "^OpenBLAS kernels $other .*set by the agent; the run's kernels ($run_dir/blas_kernels.txt)" <<<"$resumed" ||
+  fail "a resume of a run trained on $other does not run $other"
+grep -q "$other kernels checked against plain loops" <<<"$resumed" || fail "the run's kernels were not checked"
+kept="$(LC_BLAS_CORE=keep "$agent" kernels --run "$run_dir")"
+grep -q "^OpenBLAS kernels $machine_core " <<<"$kept" || fail "LC_BLAS_CORE=keep did not win over the run's kernels"
+echo "NoSuchKernels" > "$run_dir/blas_kernels.txt"
+unknown="$(LC_BLAS_CORE=auto "$agent" kernels --run "$run_dir")"
+grep -q "names 'NoSuchKernels', which this CPU does not run: kernels chosen anew" <<<"$unknown" ||
+  fail "a run file naming unknown kernels is not reported: $unknown"
+rm "$run_dir/blas_kernels.txt"
+grep -q "the run's kernels" <<<"$(LC_BLAS_CORE=keep "$agent" kernels --run "$run_dir")" && fail "no file, yet 'the run's kernels'"
 # Without AVX-512 on an AVX2 machine, "auto" times other kernel sets and runs the fastest one that is at least
 # 1.2x the machine's (a slower or equal one would not be worth the switch).
 if grep -qw avx2 /proc/cpuinfo && ! grep -qw avx512f /proc/cpuinfo && [[ "$machine_core" =~ ^(Haswell|Zen)$ ]]; then

@@ -75,4 +75,9 @@ echo "last resume: $line"
 # No step is logged twice: the rows written after the checkpoint by the killed run were dropped.
 dups="$(tail -n +2 "$run/progress.csv" | cut -d, -f1 | sort | uniq -d | wc -l)"
 [ "$dups" -eq 0 ] || fail "progress.csv repeats $dups steps"
+# The run's folder names the kernels it trained with, and every start and resume of it ran them.
+kernels="$(cat "$run/blas_kernels.txt")"
+[ -n "$kernels" ] || fail "no blas_kernels.txt in the run folder"
+ran="$(grep -o 'OpenBLAS kernels [A-Za-z0-9]*' "$run/train.log" | sort -u)"
+[ "$ran" = "OpenBLAS kernels $kernels" ] || fail "blas_kernels.txt says $kernels, train.log: $ran"
 echo "PASS: checkpoint_sigkill"
