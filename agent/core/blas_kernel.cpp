@@ -138,8 +138,7 @@ std::string preferred_blas_core(bool probe) {
 }
 
 void keep_run_blas_core(const std::string& run_dir) {
-  const std::string choice = env_or("LC_BLAS_CORE", "auto");
-  if (choice != "auto" && choice != "") return;
+  if (std::getenv("LC_BLAS_CORE") != nullptr) return;  // any setting, "auto" included, chooses as it says
   const std::filesystem::path path = std::filesystem::path(run_dir) / kRunBlasCoreFile;
   std::ifstream in(path);
   if (!in) return;  // a run from before the file: the choice stays LC_BLAS_CORE's, and the trainer writes the file

@@ -32,7 +32,8 @@ std::string blas_core_description();
 // File in a training run's folder naming the OpenBLAS kernels it trained with (one line, e.g. "Excavator").
 inline constexpr const char* kRunBlasCoreFile = "blas_kernels.txt";
 
-// Makes a run that resumes from run_dir keep the kernels it trained with: when LC_BLAS_CORE is unset or "auto" and
+// Makes a run that resumes from run_dir keep the kernels it trained with: when LC_BLAS_CORE is unset (any value,
+// "auto" included, chooses as it says: "auto" to time the kernels anew on a faster machine) and
 // run_dir/kRunBlasCoreFile names a kernel set this CPU runs, sets LC_BLAS_CORE to it (the next
 // reexec_with_preferred_blas_core then switches to it and checks it, as for any choice). A set the CPU cannot run,
 // or an unreadable file, leaves the choice to LC_BLAS_CORE and is said by blas_core_description(). Floats from

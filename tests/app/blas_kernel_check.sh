@@ -22,7 +22,7 @@ echo "failed:   $failed"
 grep -q "^OpenBLAS kernels $machine_core " <<<"$failed" || fail "after a failed check the agent did not go back to $machine_core"
 grep -q "FAILED the check against plain loops" <<<"$failed" || fail "the description does not say the check failed"
 grep -q "warning: OpenBLAS $other kernels FAILED" <<<"$warning" || fail "no warning on stderr"
-# A resumed run keeps the kernels it trained with (blas_kernels.txt in its folder) unless LC_BLAS_CORE says otherwise;
+# A resumed run keeps the kernels it trained with (blas_kernels.txt in its folder) unless LC_BLAS_CORE is set;
 # a set this CPU cannot run is refused with a message, and a folder without the file leaves the choice as it was.
 run_dir="$(mktemp -d)"
 trap 'rm -rf "$run_dir"' EXIT
@@ -34,8 +34,10 @@ grep -q "^OpenBLAS kernels $other .*set by the agent; the run's kernels ($run_di
 grep -q "$other kernels checked against plain loops" <<<"$resumed" || fail "the run's kernels were not checked"
 kept="$(LC_BLAS_CORE=keep "$agent" kernels --run "$run_dir")"
 grep -q "^OpenBLAS kernels $machine_core " <<<"$kept" || fail "LC_BLAS_CORE=keep did not win over the run's kernels"
+grep -q "the run's kernels" <<<"$(LC_BLAS_CORE=auto "$agent" kernels --run "$run_dir")" &&
+  fail "LC_BLAS_CORE=auto did not choose anew"
 echo "NoSuchKernels" > "$run_dir/blas_kernels.txt"
-unknown="$(LC_BLAS_CORE=auto "$agent" kernels --run "$run_dir")"
+unknown="$(env -u LC_BLAS_CORE "$agent" kernels --run "$run_dir")"
 grep -q "names 'NoSuchKernels', which this CPU does not run: kernels chosen anew" <<<"$unknown" ||
   fail "a run file naming unknown kernels is not reported: $unknown"
 rm "$run_dir/blas_kernels.txt"
