@@ -210,7 +210,7 @@ def breakdown(name, t):
                                     ("after 10 s, smooth inputs, no lane change within 1 s",
                                      (st > 100) & ~v["jump"] & ~v["near_lc"])])))
     start = st <= START_STEPS
-    peaks = np.array([max(0.0, v["a"][(v["episode"] == e) & start].max(initial=0.0)) for e in eps])
+    peaks = np.array([v["a"][(v["episode"] == e) & start].max(initial=0.0) for e in eps])  # >= 0: a_0 = 0
     out.append(f"the speed-up: the executed acceleration's peak in the first {START_STEPS * STEP_S:g} s has a median of "
                f"{np.median(peaks):.2f} m/s^2 (max {peaks.max():.2f}); rising from a_0 = 0 to a peak p and coming back "
                f"moves a by at least 2 p, {2 * peaks.sum() / n / STEP_S:.3f} m/s^3 of the avg jerk, against the "

@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
 
   // --- kernels ---
   auto* kernels_cmd = app.add_subcommand("kernels", "print which OpenBLAS kernels run, why, and how they were checked");
-  std::string kernels_run_dir;
+  std::string kernels_run_dir;  // used before parsing, by keep_run_blas_core() at the top of main(); declared for --help
   kernels_cmd->add_option("--run", kernels_run_dir, "a run folder: the kernels `agent train --resume` of it would run");
 
   CLI11_PARSE(app, argc, argv);

@@ -41,6 +41,21 @@ const TraceObservation& observation_at(const std::vector<TraceObservation>& epis
   return *at;
 }
 
+// The episodes a probe reads: every one of the trace (all), or the one given (0 when none), with the NAME=VALUE
+// overrides set in every state.
+TraceEpisodes read_probed_episodes(const std::string& path, bool all, std::optional<int> episode,
+                                   const std::vector<std::string>& overrides) {
+  TraceEpisodes episodes;
+  if (all)
+    episodes = read_trace(path);
+  else
+    episodes[episode.value_or(0)] = read_trace_episode(path, episode.value_or(0));
+  for (auto& [_, e] : episodes)
+    for (auto& o : e)
+      for (const auto& text : overrides) apply_state_override(o.state, text);
+  return episodes;
+}
+
 }  // namespace
 
 int probe(const ProbeOptions& options) {
@@ -53,15 +68,8 @@ int probe(const ProbeOptions& options) {
   auto policy = agent::Policy::load(options.policy_path);
   const PolicyShields shields = eval_shields(config, policy);
 
-  const int episode_index = options.episode.value_or(0);
-  TraceEpisodes episodes;
-  if (options.all_episodes)
-    episodes = read_trace(options.trace_path);
-  else
-    episodes[episode_index] = read_trace_episode(options.trace_path, episode_index);
-  for (auto& [_, episode] : episodes)
-    for (auto& o : episode)
-      for (const auto& text : options.overrides) apply_state_override(o.state, text);
+  const TraceEpisodes episodes =
+      read_probed_episodes(options.trace_path, options.all_episodes, options.episode, options.overrides);
 
   std::vector<ProbeRow> rows;
   if (!options.sweeps.empty()) {
@@ -101,20 +109,16 @@ int probe_lane_choices(const CriticProbeOptions& options) {
     throw std::invalid_argument("--all-episodes reads every episode: give it without --episode");
   const auto agent = agent::PasacAgent::load_checkpoint(options.checkpoint_path);
   agent::Policy actor = agent->make_policy();
-  TraceEpisodes episodes;
-  if (options.all_episodes)
-    episodes = read_trace(options.trace_path);
-  else
-    episodes[options.episode.value_or(0)] = read_trace_episode(options.trace_path, options.episode.value_or(0));
+  const TraceEpisodes episodes =
+      read_probed_episodes(options.trace_path, options.all_episodes, options.episode, options.overrides);
   TableOut table(options.out_path);
   std::ostream& out = table.stream();
   out << "episode,step";
   for (const char* name : kStateNames) out << ',' << name;
   out << ",accel_actor_mps2,p_change,v_keep,v_change,target_p_change,lambda\n";
   int decisions = 0, differ = 0, saturated = 0;
-  for (auto& [index, episode] : episodes) {
-    for (auto& o : episode) {
-      for (const auto& text : options.overrides) apply_state_override(o.state, text);
+  for (const auto& [index, episode] : episodes) {
+    for (const auto& o : episode) {
       StepResult obs;
       obs.episode_step = o.step;
       const int phase = steps_to_decision(obs);

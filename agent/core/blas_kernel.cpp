@@ -3,6 +3,8 @@
 #include <limits.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -34,16 +36,6 @@ bool cpu_has_avx512() {
          __builtin_cpu_supports("avx512vl");
 }
 
-// True when this CPU runs the OpenBLAS kernel set `core`: the AVX-512 sets need AVX-512, the AVX2 / AVX sets AVX2
-// (every CPU the agent's own AVX2 loops run on), the SSE sets any x86-64 CPU. Unknown names: false.
-bool cpu_runs_core(const std::string& core) {
-  __builtin_cpu_init();
-  if (core == "SkylakeX" || core == "Cooperlake" || core == "SapphireRapids") return cpu_has_avx512();
-  if (core == "Haswell" || core == "Zen" || core == "Excavator" || core == "Sandybridge")
-    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return core == "Prescott" || core == "Nehalem" || core == "Core2";
-}
-
 // Kernel sets timed against the machine's AVX2 ones when the CPU has no AVX-512: both run on every CPU with
 // AVX2 and FMA (the Excavator kernels use them; the Sandybridge ones use AVX only).
 constexpr const char* kProbedCores[] = {"Excavator", "Sandybridge"};
@@ -64,14 +56,29 @@ std::pair<std::string, double> probe_core(const std::string& exe, const std::str
   return {name, gflops};
 }
 
-// The fastest kernel set by probe_core(), if at least kProbeMinGain x the running one's rate; else "". Leaves
-// the rates in LC_BLAS_PROBED for blas_core_description().
-std::string fastest_probed_core(const std::string& running) {
+// This program's path for probe_core(), or "" when it cannot be read or quoted for the shell.
+std::string probe_exe() {
   char exe[PATH_MAX];
   const ssize_t len = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
   if (len <= 0) return "";
   exe[len] = '\0';
-  if (std::string(exe).find('\'') != std::string::npos) return "";  // not quotable for the shell
+  return std::string(exe).find('\'') != std::string::npos ? "" : std::string(exe);
+}
+
+// True when OpenBLAS runs the kernel set `core` on this CPU: a probe_core() child with it reports that name (an
+// unknown or unsupported set falls back to another, or the child fails).
+// Names that are not a plain word (they would reach a shell) are refused without a probe.
+bool openblas_runs_core(const std::string& core) {
+  const bool word = !core.empty() && std::all_of(core.begin(), core.end(), [](unsigned char c) { return std::isalnum(c); });
+  const std::string exe = word ? probe_exe() : "";
+  return !exe.empty() && probe_core(exe, core).first == core;
+}
+
+// The fastest kernel set by probe_core(), if at least kProbeMinGain x the running one's rate; else "". Leaves
+// the rates in LC_BLAS_PROBED for blas_core_description().
+std::string fastest_probed_core(const std::string& running) {
+  const std::string exe = probe_exe();
+  if (exe.empty()) return "";
   const auto [running_name, running_gflops] = probe_core(exe, running);
   if (running_name != running || running_gflops <= 0) return "";
   std::string best;
@@ -144,7 +151,7 @@ void keep_run_blas_core(const std::string& run_dir) {
   if (!in) return;  // a run from before the file: the choice stays LC_BLAS_CORE's, and the trainer writes the file
   std::string core;
   std::getline(in, core);
-  if (cpu_runs_core(core)) {
+  if (openblas_runs_core(core)) {
     setenv("LC_BLAS_CORE", core.c_str(), 1);
     setenv("LC_BLAS_RUN_CORE", ("the run's kernels (" + path.string() + ")").c_str(), 1);
   } else {

@@ -34,9 +34,9 @@ inline constexpr const char* kRunBlasCoreFile = "blas_kernels.txt";
 
 // Makes a run that resumes from run_dir keep the kernels it trained with: when LC_BLAS_CORE is unset (any value,
 // "auto" included, chooses as it says: "auto" to time the kernels anew on a faster machine) and
-// run_dir/kRunBlasCoreFile names a kernel set this CPU runs, sets LC_BLAS_CORE to it (the next
-// reexec_with_preferred_blas_core then switches to it and checks it, as for any choice). A set the CPU cannot run,
-// or an unreadable file, leaves the choice to LC_BLAS_CORE and is said by blas_core_description(). Floats from
+// run_dir/kRunBlasCoreFile names a kernel set OpenBLAS runs here (asked of a child process, as the timing does),
+// sets LC_BLAS_CORE to it (the next reexec_with_preferred_blas_core then switches to it and checks it, as for any
+// choice). A set it does not run leaves the choice as without the file, and blas_core_description() says so. Floats from
 // other kernels round differently, so a resume on other kernels does not continue the run bit for bit.
 void keep_run_blas_core(const std::string& run_dir);
 

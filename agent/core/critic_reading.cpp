@@ -71,7 +71,7 @@ LaneChoiceReading read_lane_choice(const PasacAgent& agent, Policy& actor, std::
   r.p_change = a.p_change;
   r.v_keep = c.q_keep - lambda * c.qc_keep;
   r.v_change = c.q_change - lambda * c.qc_change;
-  r.target_p_change = 1.0 / (1.0 + std::exp((r.v_keep - r.v_change) / config.alpha));
+  r.target_p_change = change_probability(r.v_keep / config.alpha, r.v_change / config.alpha);
   return r;
 }
 

@@ -129,8 +129,11 @@ void evaluate_policy(const Eigen::MatrixBase<Out>& actor_out, const nn::RowArray
   }
 }
 
-// Probability of a lane change from the two logits (keep z0, change z1), before the mask.
-inline double change_probability(double z0, double z1) { return 1.0 / (1.0 + std::exp(z0 - z1)); }
+// Probability of a lane change from the two logits (keep z0, change z1), before the mask: softmax(z)_change.
+template <class T>
+T change_probability(T z0, T z1) {
+  return T(1) / (T(1) + std::exp(z0 - z1));
+}
 
 // One action from a single actor output column (4): deterministic a_c = b + k tanh(mu), a_d = argmax
 // (masked); stochastic samples u and a_d from rng.

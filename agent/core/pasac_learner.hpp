@@ -153,23 +153,19 @@ class PasacLearner {
     for (int i = 0; i < n; ++i) {
       const T p[2] = {pol_.p0(i), pol_.p1(i)};
       const T logp[2] = {pol_.logp0(i), pol_.logp1(i)};
-      T h[2], v[2], g1[2], g2[2];  // h_d = alpha log p_d - v_d, v_d = min Q_d - lambda Qc_d
+      T qmin[2], qcv[2] = {T(0), T(0)}, g1[2], g2[2];  // min(Q1, Q2)_d, Qc_d (PIDLag)
       T lr = alpha * pol_.logp_c(i), lcost = T(0);
       for (int d = 0; d < 2; ++d) {
         const bool first_is_min = o1(d, i) <= o2(d, i);
-        const T qmin = first_is_min ? o1(d, i) : o2(d, i);
-        lr += p[d] * (alpha * logp[d] - qmin);
+        qmin[d] = first_is_min ? o1(d, i) : o2(d, i);
+        lr += p[d] * (alpha * logp[d] - qmin[d]);
         // dLoss/dQ: -w p_d on the smaller twin, w lambda p_d on the cost critic.
         g1[d] = first_is_min ? -w * p[d] : T(0);
         g2[d] = first_is_min ? T(0) : -w * p[d];
-        h[d] = alpha * logp[d] - qmin;
-        v[d] = qmin;
         if (cost) {
-          const T qcv = ws_qc_.output()(d, i);
-          lcost += p[d] * qcv;
+          qcv[d] = ws_qc_.output()(d, i);
+          lcost += p[d] * qcv[d];
           gc(d, i) = w * lam * p[d];
-          h[d] += lam * qcv;
-          v[d] -= lam * qcv;
         }
       }
       if (g1[0] != T(0) || g1[1] != T(0)) {
@@ -189,14 +185,19 @@ class PasacLearner {
       sum_logp += static_cast<double>(pol_.logp_c(i));
       sum_ent -= static_cast<double>(p[0] * logp[0] + p[1] * logp[1]);
       sum_std += static_cast<double>(pol_.std(i));
-      // Logit gradients, zero where masked. reverse_kl: p_k (h_k - sum_d p_d h_d). forward_kl: alpha (p_k - q_k),
-      // q = softmax(v / alpha), held fixed.
+      // Logit gradients, zero where masked. reverse_kl: p_k (h_k - sum_d p_d h_d), h_d = alpha log p_d - v_d.
+      // forward_kl: alpha (p_k - q_k), q = softmax(v / alpha) held fixed. v_d = min Q_d - lambda Qc_d.
       const bool free = pol_.allowed(i) > T(0.5);
       if (forward_kl) {
-        const T q_change = T(1) / (T(1) + std::exp((v[0] - v[1]) / alpha));
+        const T q_change = change_probability((qmin[0] - lam * qcv[0]) / alpha, (qmin[1] - lam * qcv[1]) / alpha);
         ga(2, i) = free ? w * alpha * (p[0] - (T(1) - q_change)) : T(0);
         ga(3, i) = free ? w * alpha * (p[1] - q_change) : T(0);
       } else {
+        T h[2];
+        for (int d = 0; d < 2; ++d) {
+          h[d] = alpha * logp[d] - qmin[d];
+          if (cost) h[d] += lam * qcv[d];
+        }
         const T mean_h = p[0] * h[0] + p[1] * h[1];
         ga(2, i) = free ? w * p[0] * (h[0] - mean_h) : T(0);
         ga(3, i) = free ? w * p[1] * (h[1] - mean_h) : T(0);
