@@ -3,7 +3,7 @@
 seeds (beside the paper's numbers) and the training curves averaged over seeds.
 
 usage: /usr/bin/python3 sweep/collect.py SWEEP_DIR [--out DIR] [--controllers a,b,c] [--smooth 20]
-                                          [--policies DIR]
+                                          [--policies DIR] [--report-as RUN_ID=CONTROLLER ...]
 
 Reads SWEEP_DIR/runs/<run_id>/run.json ({"id", "label", "seed", "kind", ...}; seed null for SUMO's
 driver), <run_id>/state.json if any ({"state": ..., "reason": ...}), <run_id>/eval/eval.csv (agent eval's
@@ -18,7 +18,8 @@ Writes into DIR (default SWEEP_DIR/collected):
   episodes/             the paper's figures 3, 5 and 7 per controller, from its runs' evaluation traces
                         (sweep/episode_figures.py)
 With --policies DIR, every evaluated run's exported actor (train/policy.lcp) is copied to
-DIR/<label>_s<seed>.lcp, the file its rows were evaluated with.
+DIR/<controller>_s<seed>.lcp, the file its rows were evaluated with. A run's controller is its label unless
+--report-as (the sweep file's report_as) names it otherwise.
 Runs without eval/eval.csv, or whose state.json (written by the sweep tool) is not "done", are left out
 of the tables and listed. The tables need only the standard library; the curves and figures need
 matplotlib and are skipped (and reported) without it.
@@ -55,9 +56,10 @@ class CollectError(RuntimeError):
 class Run:
     """One run of the sweep as run.json describes it."""
 
-    def __init__(self, run_id, label, seed, kind, path):
+    def __init__(self, run_id, label, seed, kind, path, controller=None):
         self.run_id = run_id  # folder name under runs/
-        self.label = label  # controller name in every table
+        self.label = label  # the run's label, which its evaluation named its traces by
+        self.controller = controller or label  # its name in every table, curve and policy file (report_as)
         self.seed = seed  # training seed (int), None for SUMO's driver
         self.kind = kind  # "policy" or "sumo_driver"
         self.path = path  # the run's folder
@@ -118,8 +120,9 @@ def read_run(run_dir):
     return Run(meta["id"], meta["label"], seed, meta["kind"], run_dir)
 
 
-def read_runs(sweep_dir):
-    """Every run under <sweep_dir>/runs/ (sorted by folder name) and the folders without run.json."""
+def read_runs(sweep_dir, report_as=None):
+    """Every run under <sweep_dir>/runs/ (sorted by folder name) and the folders without run.json;
+    report_as: {run_id: controller} for runs reported under another name than their label."""
     runs_dir = os.path.join(sweep_dir, "runs")
     if not os.path.isdir(runs_dir):
         raise CollectError(f"{runs_dir}: no such folder (expected <sweep_dir>/runs/<run_id>/run.json)")
@@ -131,13 +134,15 @@ def read_runs(sweep_dir):
         if not os.path.exists(os.path.join(run_dir, "run.json")):
             without_meta.append(name)
             continue
-        runs.append(read_run(run_dir))
+        run = read_run(run_dir)
+        run.controller = (report_as or {}).get(run.run_id, run.label)
+        runs.append(run)
     seen = {}
     for run in runs:
-        key = (run.label, run.seed)
+        key = (run.controller, run.seed)
         if key in seen:
-            raise CollectError(f"runs {seen[key]!r} and {run.run_id!r} both have label {run.label!r} and seed "
-                               f"{run.seed!r}")
+            raise CollectError(f"runs {seen[key]!r} and {run.run_id!r} are both reported as {run.controller!r} "
+                               f"seed {run.seed!r}")
         seen[key] = run.run_id
     return runs, without_meta
 
@@ -197,9 +202,9 @@ def read_eval(path):
     return rows
 
 
-def gather(sweep_dir):
+def gather(sweep_dir, report_as=None):
     """Reads the sweep: (per-seed rows in OUT_EVAL_COLUMNS, runs, runs left out as (run_id, reason))."""
-    runs, without_meta = read_runs(sweep_dir)
+    runs, without_meta = read_runs(sweep_dir, report_as)
     skipped = [(name, "no run.json") for name in without_meta]
     rows = []
     for run in runs:
@@ -218,7 +223,7 @@ def gather(sweep_dir):
             continue
         for r in eval_rows:
             out = {k: r[k] for k in OUT_EVAL_COLUMNS if k in r}
-            out["controller"] = run.label
+            out["controller"] = run.controller
             out["seed"] = "" if run.seed is None else str(run.seed)
             rows.append(out)
     rows.sort(key=row_order)
@@ -399,7 +404,7 @@ POLICY_MAGIC = b"LCPOLICY"  # first bytes of an exported policy file (agent/core
 
 
 def copy_policies(runs, policies_dir):
-    """Copies each run's train/policy.lcp to policies_dir/<label>_s<seed>.lcp (atomically, only when it
+    """Copies each run's train/policy.lcp to policies_dir/<controller>_s<seed>.lcp (atomically, only when it
     differs); returns the paths written. A missing or foreign file is a CollectError naming it."""
     written = []
     for run in runs:
@@ -413,7 +418,7 @@ def copy_policies(runs, policies_dir):
             raise CollectError(f"{source}: cannot read the run's policy: {e}") from None
         if not data.startswith(POLICY_MAGIC):
             raise CollectError(f"{source}: not an exported policy (no {POLICY_MAGIC.decode()} header)")
-        target = os.path.join(policies_dir, f"{run.label}_s{run.seed}.lcp")
+        target = os.path.join(policies_dir, f"{run.controller}_s{run.seed}.lcp")
         try:
             with open(target, "rb") as f:
                 if f.read() == data:
@@ -429,12 +434,13 @@ def copy_policies(runs, policies_dir):
     return written
 
 
-def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_dir=None):
+def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_dir=None, report_as=None):
     """Writes eval.csv, summary.csv, summary.md, training_curves.png and episodes/ into out_dir, and with
-    policies_dir the evaluated runs' policies; returns the paths written. controllers: labels to plot (None:
-    all); the tables always hold every evaluated run."""
-    rows, runs, skipped = gather(sweep_dir)
-    labels = {r.label for r in runs}
+    policies_dir the evaluated runs' policies; returns the paths written. controllers: names to plot (None:
+    all); the tables always hold every evaluated run. report_as: {run_id: controller} for runs reported under
+    another name than their label (the sweep file's report_as)."""
+    rows, runs, skipped = gather(sweep_dir, report_as)
+    labels = {r.controller for r in runs}
     unknown = [c for c in controllers or [] if c not in labels]
     if unknown:
         raise CollectError(f"--controllers: no run has label {', '.join(unknown)} "
@@ -496,14 +502,22 @@ def main(argv=None):
     p.add_argument("--out", help="output folder (default SWEEP_DIR/collected)")
     p.add_argument("--controllers", help="comma-separated labels to plot (default: all)")
     p.add_argument("--smooth", type=int, default=20, help="moving-average window of the curves, in episodes")
-    p.add_argument("--policies", help="copy each evaluated run's policy here as <label>_s<seed>.lcp")
+    p.add_argument("--policies", help="copy each evaluated run's policy here as <controller>_s<seed>.lcp")
+    p.add_argument("--report-as", action="append", default=[], metavar="RUN_ID=CONTROLLER",
+                   help="report a run under another controller name than its label (repeatable)")
     a = p.parse_args(argv)
     if a.smooth < 1:
         p.error(f"--smooth must be at least 1, got {a.smooth}")
+    report_as = {}
+    for item in a.report_as:
+        run_id, eq, name = item.partition("=")
+        if not eq or not run_id or not name or "," in name or "|" in name:
+            p.error(f"--report-as {item!r}: expected RUN_ID=CONTROLLER (no ',' or '|' in the name)")
+        report_as[run_id] = name
     controllers = [c for c in a.controllers.split(",") if c] if a.controllers else None
     try:
         written = collect(a.sweep_dir, a.out or os.path.join(a.sweep_dir, "collected"), controllers, a.smooth,
-                          a.policies)
+                          a.policies, report_as)
     except CollectError as e:
         print(f"collect: error: {e}", file=sys.stderr)
         return 1

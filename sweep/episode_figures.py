@@ -54,7 +54,7 @@ def collided_by_density(run):
 def traces_of(run):
     """{density text: trace path} of a run's evaluation."""
     folder = os.path.join(run.path, "eval", "traces")
-    prefix = f"{run.label}_d"
+    prefix = f"{run.label}_d"  # eval.sh named them by the run's label
     out = {}
     if os.path.isdir(folder):
         for name in os.listdir(folder):
@@ -86,7 +86,7 @@ def draw_all(runs, out_dir, controllers=None):
     figures left out). runs: collect.Run objects whose evaluation is done."""
     by_label = {}
     for run in runs:
-        by_label.setdefault(run.label, []).append(run)
+        by_label.setdefault(run.controller, []).append(run)
     written, notes = [], []
     for label in sorted(by_label):
         if controllers and label not in controllers:

@@ -150,26 +150,26 @@ def plot_runs(runs, out_png, controllers=None, smooth_episodes=20):
     """Plots the runs (collect.Run) grouped by label, only `controllers` if given (in that order), into
     out_png. Returns (labels plotted, [(run_id, reason)] of runs without curves); writes nothing when no
     run has curves. Raises ValueError for a label in `controllers` that no run has."""
-    labels = sorted({r.label for r in runs})
+    labels = sorted({r.controller for r in runs})
     if controllers:
         unknown = [c for c in controllers if c not in labels]
         if unknown:
             raise ValueError(f"--controllers: no run has label {', '.join(unknown)} (labels: {', '.join(labels)})")
         labels = list(dict.fromkeys(controllers))
     groups, missing, unfinished = {}, [], {}
-    for run in sorted(runs, key=lambda r: (r.label, r.seed is not None, r.seed or 0)):
-        if run.label not in labels or run.kind == "sumo_driver":
+    for run in sorted(runs, key=lambda r: (r.controller, r.seed is not None, r.seed or 0)):
+        if run.controller not in labels or run.kind == "sumo_driver":
             continue
         if not os.path.exists(os.path.join(run.train_dir(), "episodes.csv")):
             missing.append((run.run_id, "no train/episodes.csv"))
             continue
         try:
-            groups.setdefault(run.label, []).append(seed_curves(run.train_dir(), smooth_episodes))
+            groups.setdefault(run.controller, []).append(seed_curves(run.train_dir(), smooth_episodes))
         except (OSError, ValueError) as e:  # named relative to the run folder: the report lies beside it
             missing.append((run.run_id, str(e).replace(run.path + os.sep, "")))
             continue
         if run.unfinished():
-            unfinished[run.label] = unfinished.get(run.label, 0) + 1
+            unfinished[run.controller] = unfinished.get(run.controller, 0) + 1
     groups = {label: groups[label] for label in labels if label in groups}
     if groups:
         plot_groups(groups, out_png, unfinished=unfinished)

@@ -12,6 +12,8 @@ import socket
 import time
 import tomllib
 
+import config_check
+
 DONE = "done"
 STATES = ("queued", "training", "evaluating", "interrupted", "failed", DONE)
 
@@ -45,16 +47,28 @@ def _read_json(path):
 
 
 def check_definition(sweep, run):
-    """Refuses a run folder whose run.json holds another definition; returns whether run.json exists."""
+    """Refuses a run folder made for another run, or whose training used another configuration than the
+    entry's config file and overrides resolve to now; returns whether run.json exists. A trained run whose
+    entry now names its configuration otherwise (other overrides that resolve to what it trained with) keeps
+    its folder, and its run.json takes the new definition."""
     d = run_dir(sweep, run)
     path = os.path.join(d, "run.json")
     existing = _read_json(path)
-    if existing is not None and existing != run.definition():
-        raise RuntimeError(
-            f"{path} was made for another definition of run '{run.id}':\n  on disk: {json.dumps(existing)}\n"
-            f"  in {sweep.path}: {json.dumps(run.definition())}\n"
-            f"give the changed entry another label, or delete {d} to train it again")
-    return existing is not None
+    if existing is None:
+        return False
+    trained_config = os.path.join(d, "train", "config.toml")
+    trained = run.kind == "policy" and os.path.isfile(trained_config)
+    if trained:
+        config_check.check(run, trained_config)
+    if existing != run.definition():
+        same_run = all(existing.get(k) == v for k, v in run.definition().items() if k not in ("config", "set"))
+        if not (trained and same_run):
+            raise RuntimeError(
+                f"{path} was made for another definition of run '{run.id}':\n  on disk: {json.dumps(existing)}\n"
+                f"  in {sweep.path}: {json.dumps(run.definition())}\n"
+                f"give the changed entry another label, or delete {d} to train it again")
+        _write_json(path, run.definition())  # what it trained with, as the entry names it now
+    return True
 
 
 def prepare_run(sweep, run):

@@ -11,7 +11,8 @@ usage (through launch_scripts/sweep.sh):
   sweep.sh collect SWEEP_FILE [--out DIR] [--policies DIR]
                                              per-seed table, summaries with 95 % bootstrap intervals, curves,
                                              episode figures; with --policies each run's policy as
-                                             DIR/<label>_s<seed>.lcp
+                                             DIR/<controller>_s<seed>.lcp (controller: report_as
+                                             or the label)
   sweep.sh list SWEEP_FILE                   the runs the file expands to (id, config, --set overrides)
 The sweep file format: sweep/README.md.
 """
@@ -69,7 +70,8 @@ def main(argv=None):
             signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `status | head` ends quietly
         if args.command == "list":
             for r in sweep.runs:
-                print(f"{r.id}  {r.config or '(SUMO driver)'}  {' '.join(r.sets)}")
+                reported = f"  (reported as {r.controller})" if r.report_as else ""
+                print(f"{r.id}  {r.config or '(SUMO driver)'}  {' '.join(r.sets)}{reported}")
             return 0
         if args.command == "status":
             import run_status
@@ -77,7 +79,8 @@ def main(argv=None):
         if args.command == "collect":
             import collect
             out = args.out or os.path.join(sweep.out_dir, "collected")
-            written = collect.collect(sweep.out_dir, out, policies_dir=args.policies)
+            report_as = {r.id: r.report_as for r in sweep.runs if r.report_as}
+            written = collect.collect(sweep.out_dir, out, policies_dir=args.policies, report_as=report_as)
             for path in written:
                 print(path)
             return 0

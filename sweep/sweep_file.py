@@ -27,9 +27,16 @@ class Run:
     kind: str               # "policy" (train, then evaluate) or "sumo_driver" (evaluate only)
     config: str             # agent config file, relative to the repository root ("" for SUMO's driver)
     sets: tuple = ()        # agent --set overrides, in order (sweep-wide ones first)
+    report_as: str = ""     # the controller name collect reports the run under ("": its label)
+
+    @property
+    def controller(self):
+        """The run's name in collect's tables and policy file names: report_as, else the label."""
+        return self.report_as or self.label
 
     def definition(self):
-        """What identifies the run: a second `run` refuses a run folder whose definition differs."""
+        """What identifies the run: a second `run` refuses a run folder whose definition differs (report_as
+        is not part of it: it renames the run's rows, it does not change the run)."""
         return {"id": self.id, "label": self.label, "seed": self.seed, "kind": self.kind,
                 "config": self.config, "set": list(self.sets)}
 
@@ -120,10 +127,13 @@ def _expand_list_entry(entry, index, path, common_sets):
     label = _check_label(_take(entry, "label", str, None, path, where) or "", path, f"{where}.label")
     config = _config_path(_take(entry, "config", str, None, path, where) or "", path, f"{where}.config")
     sets = common_sets + _strings(entry, "set", path, where)
-    unknown = set(entry) - {"label", "config", "set", "seeds"}
+    unknown = set(entry) - {"label", "config", "set", "seeds", "report_as"}
     if unknown:
-        raise _err(path, where, f"unknown key(s) {sorted(unknown)} (known: label, config, set, seeds)")
-    return [Run(f"{label}_s{s}", label, s, "policy", config, sets) for s in _seeds(entry, path, where)]
+        raise _err(path, where, f"unknown key(s) {sorted(unknown)} (known: label, config, set, seeds, report_as)")
+    report_as = _take(entry, "report_as", str, "", path, where)
+    if report_as:
+        _check_label(report_as, path, f"{where}.report_as")
+    return [Run(f"{label}_s{s}", label, s, "policy", config, sets, report_as) for s in _seeds(entry, path, where)]
 
 
 def _expand_grid_entry(entry, index, path, common_sets):
@@ -223,5 +233,12 @@ def load(path):
         if r.id in seen:
             raise _err(path, "runs", f"run id '{r.id}' comes twice: give the entries different labels")
         seen[r.id] = r
+    reported = {}
+    for r in runs:
+        key = (r.controller, r.seed)
+        if key in reported:
+            raise _err(path, "runs", f"runs '{reported[key].id}' and '{r.id}' would both be reported as "
+                                     f"{r.controller} seed {r.seed}: give one of them another label or report_as")
+        reported[key] = r
     return Sweep(path, name, out_dir, train_bridges, eval_bridges, tuple(float(d) for d in densities), episodes,
                  eval_sets, slurm, tuple(runs))

@@ -155,9 +155,14 @@ int main(int argc, char** argv) {
   critics_cmd->add_option("--out", critics_options.out_path, "CSV to write (default: standard output)");
 
   // --- print-config ---
-  auto* print_cmd = app.add_subcommand("print-config", "print the default config (every key documented)");
+  auto* print_cmd = app.add_subcommand("print-config",
+                                       "print the default config, or with --config/--set the config a run would use (every key documented)");
   std::string print_algorithm = "pasac_pidlag";
-  print_cmd->add_option("--algorithm", print_algorithm, "pasac or pasac_pidlag");
+  std::string print_config_path;           // a config file to resolve (default: none, the defaults)
+  std::vector<std::string> print_sets;     // overrides applied after it, as `agent train --set`
+  auto* print_algorithm_opt = print_cmd->add_option("--algorithm", print_algorithm, "pasac or pasac_pidlag");
+  print_cmd->add_option("--config", print_config_path, "TOML config file to resolve, as `agent train --config`");
+  print_cmd->add_option("--set", print_sets, "override a key, as `agent train --set` (repeatable)");
 
   // --- kernels ---
   auto* kernels_cmd = app.add_subcommand("kernels", "print which OpenBLAS kernels run, why, and how they were checked");
@@ -176,7 +181,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*print_cmd) {
-      std::cout << to_toml(default_config(print_algorithm));
+      if (print_config_path.empty() && print_sets.empty()) {
+        std::cout << to_toml(default_config(print_algorithm));
+        return 0;
+      }
+      if (print_algorithm_opt->count() > 0) print_sets.insert(print_sets.begin(), "agent.algorithm=" + print_algorithm);
+      std::cout << to_toml(load_config(print_config_path, print_sets));
       return 0;
     }
     if (*export_cmd) {

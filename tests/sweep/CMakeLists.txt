@@ -3,6 +3,10 @@
 set(LC_TEST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy that runs the python/ package tests")
 add_test(NAME sweep_collect COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_collect.py)
 set_tests_properties(sweep_collect PROPERTIES LABELS "python" TIMEOUT 240)
+# sweep/sweep_file.py and run_state.check_definition: the file's errors, report_as, and a run folder trained with
+# another configuration than its entry resolves to now (with the built `agent print-config`; label python).
+add_test(NAME sweep_file COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_file.py)
+set_tests_properties(sweep_file PROPERTIES LABELS "python" TIMEOUT 120 ENVIRONMENT "LC_BUILD_DIR=${CMAKE_BINARY_DIR}")
 # A tiny sweep run with `sweep.sh run --local 2`, stopped with SIGINT and continued (real SUMO; label sumo).
 add_test(NAME sweep_local COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_local.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(sweep_local PROPERTIES LABELS "sumo;sweep" TIMEOUT 600)

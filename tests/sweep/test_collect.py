@@ -336,7 +336,7 @@ class BadInputTest(TempDirTest):
         write_run(self.sweep, "x_s1_again", "x", 1, {15: metric_values(random.Random(2))})
         code, err = self.run_main()
         self.assertEqual(code, 1)
-        self.assertIn("'x_s1' and 'x_s1_again' both have label 'x' and seed 1", err)
+        self.assertIn("'x_s1' and 'x_s1_again' are both reported as 'x' seed 1", err)
         shutil.rmtree(os.path.join(self.sweep, "runs", "x_s1_again"))
         code, err = self.run_main("--controllers", "x,nope")
         self.assertEqual(code, 1)
@@ -550,6 +550,37 @@ class PoliciesTest(TempDirTest):
                 self.assertEqual(f.read(), data[run_id])
         again, _ = quiet_collect(self.sweep, os.path.join(self.tmp, "out"), policies_dir=policies)
         self.assertFalse([p for p in again if p.startswith(policies)])  # unchanged files are not rewritten
+
+    def test_a_run_reported_as_another_controller_moves_its_rows_curve_and_policy(self):
+        self.standard_sweep()
+        rng = random.Random(3)
+        write_run(self.sweep, "b_pilot_s3", "b_pilot", 3, {d: metric_values(rng) for d in (10, 15, 18)},
+                  train_shape=lambda s: 5.0 + s / 1000)
+        data = self.write_policies()
+        os.makedirs(os.path.join(self.sweep, "runs", "b_pilot_s3", "train"), exist_ok=True)
+        data["b_pilot_s3"] = collect.POLICY_MAGIC + b"pilot" * 40
+        with open(os.path.join(self.sweep, "runs", "b_pilot_s3", "train", "policy.lcp"), "wb") as f:
+            f.write(data["b_pilot_s3"])
+        out, policies = os.path.join(self.tmp, "out"), os.path.join(self.tmp, "policies")
+        quiet_collect(self.sweep, out, policies_dir=policies, report_as={"b_pilot_s3": "b_pidlag"})
+        rows = read_dicts(os.path.join(out, "eval.csv"))
+        self.assertFalse([r for r in rows if r["controller"] == "b_pilot"])
+        pilot = read_rows(os.path.join(self.sweep, "runs", "b_pilot_s3", "eval", "eval.csv"))[1:]
+        reported = [r for r in rows if r["controller"] == "b_pidlag" and r["seed"] == "3"]
+        self.assertEqual([r["avg_reward"] for r in reported], [cells[3] for cells in pilot])
+        summary = [s for s in read_dicts(os.path.join(out, "summary.csv")) if s["controller"] == "b_pidlag"]
+        self.assertEqual({s["seeds"] for s in summary}, {"3"})  # seeds 1 and 10, and the pilot as seed 3
+        with open(os.path.join(policies, "b_pidlag_s3.lcp"), "rb") as f:
+            self.assertEqual(f.read(), data["b_pilot_s3"])
+        self.assertNotIn("b_pilot_s3.lcp", os.listdir(policies))
+        # Two runs reported as one controller's seed are refused by name.
+        with self.assertRaises(collect.CollectError) as e:
+            quiet_collect(self.sweep, out, report_as={"a_pasac_s10": "b_pidlag"})
+        self.assertIn("'a_pasac_s10' and 'b_pidlag_s10' are both reported as 'b_pidlag' seed 10", str(e.exception))
+        err = subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "collect.py"), self.sweep, "--out", out,
+                              "--report-as", "b_pilot_s3"], capture_output=True, text=True)
+        self.assertEqual(err.returncode, 2)
+        self.assertIn("expected RUN_ID=CONTROLLER", err.stderr)
 
     def test_a_foreign_or_missing_policy_is_named_and_nothing_is_half_written(self):
         self.standard_sweep()

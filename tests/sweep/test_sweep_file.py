@@ -1,0 +1,165 @@
+"""sweep/sweep_file.py and sweep/run_state.check_definition over sweep files and run folders built in a
+temporary directory: the file's errors, report_as, and the refusal of a run folder trained with another
+configuration than its entry resolves to now (with the real `agent print-config`; LC_BUILD_DIR names the
+build folder)."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "sweep"))
+import config_check  # noqa: E402
+import run_state  # noqa: E402
+import sweep_file  # noqa: E402
+
+
+class SweepDirTest(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="sweep_file_test_")
+        self.addCleanup(shutil.rmtree, self.tmp)
+        self.config = os.path.join(self.tmp, "base.toml")
+        self.write(self.config, '[agent]\nalgorithm = "pasac_pidlag"\nlongitudinal_shield = true\n'
+                                'longitudinal_shield_replay = "proposed"\nlongitudinal_shield_penalty = 0.1\n')
+
+    def write(self, path, text):
+        with open(path, "w") as f:
+            f.write(text)
+
+    def edit_config(self, old, new):
+        """Replaces text in the entry's config file (old "" appends new)."""
+        with open(self.config) as f:
+            text = f.read()
+        self.write(self.config, text.replace(old, new) if old else text + new)
+
+    def sweep(self, runs_text):
+        """A sweep file in the temporary folder with these [[runs]] tables; returns the loaded Sweep."""
+        path = os.path.join(self.tmp, "s.toml")
+        self.write(path, f'[sweep]\nname = "t"\nout = "{self.tmp}/out"\n[eval]\nsumo_driver = false\n' + runs_text)
+        return sweep_file.load(path)
+
+    def entry(self, label, sets=(), seeds=(1,), report_as=None):
+        text = f'[[runs]]\nlabel = "{label}"\nconfig = "{self.config}"\nseeds = {list(seeds)}\n'
+        if sets:
+            text += "set = [" + ", ".join(f"'{s}'" for s in sets) + "]\n"
+        if report_as is not None:
+            text += f'report_as = "{report_as}"\n'
+        return text
+
+    def assert_refused(self, runs_text, *fragments):
+        with self.assertRaises(sweep_file.SweepFileError) as e:
+            self.sweep(runs_text)
+        for fragment in fragments:
+            self.assertIn(fragment, str(e.exception))
+
+
+class ReportAsTest(SweepDirTest):
+    def test_report_as_names_the_controller_and_leaves_the_definition_alone(self):
+        plain = self.sweep(self.entry("pilot", ["agent.longitudinal_shield_penalty=1"])).run("pilot_s1")
+        reported = self.sweep(self.entry("pilot", ["agent.longitudinal_shield_penalty=1"], report_as="rec")).run(
+            "pilot_s1")
+        self.assertEqual((plain.controller, reported.controller), ("pilot", "rec"))
+        self.assertEqual(plain.definition(), reported.definition())  # renaming the rows does not retrain
+
+    def test_two_runs_reported_as_one_seed_are_refused_by_name(self):
+        self.assert_refused(self.entry("rec", seeds=[1, 2]) + self.entry("pilot", report_as="rec"),
+                            "runs 'rec_s1' and 'pilot_s1' would both be reported as rec seed 1")
+        sweep = self.sweep(self.entry("rec", seeds=[2]) + self.entry("pilot", report_as="rec"))
+        self.assertEqual([r.controller for r in sweep.runs], ["rec", "rec"])
+
+    def test_bad_entries_are_named(self):
+        self.assert_refused(self.entry("a") + "colour = 1\n", "runs[0]", "unknown key(s) ['colour']", "report_as")
+        self.assert_refused(self.entry("a", report_as="a b"), "runs[0].report_as", "letters, digits")
+        self.assert_refused(self.entry("a", report_as="sumo"), "runs[0].report_as", "SUMO's driver")
+        self.assert_refused(self.entry("a") + self.entry("a"), "run id 'a_s1' comes twice")
+        self.assert_refused(self.entry("a", seeds=[1, 1]), "a seed is listed twice")
+
+
+class ConfigDriftTest(SweepDirTest):
+    """A run folder whose train/config.toml was written by `agent print-config` for the entry as it was."""
+
+    def trained(self, sweep, run_id, extra_sets=(), drop_keys=()):
+        """Creates the run's folder as the sweep would, with the config the trainer would have written;
+        extra_sets: overrides it trained with beyond the entry's; drop_keys: "section.key" lines left out,
+        as in a run trained before those keys existed."""
+        run = sweep.run(run_id)
+        run_state.prepare_run(sweep, run)
+        args = [config_check.agent_binary(), "print-config", "--config", self.config]
+        for s in (*run.sets, f"train.seed={run.seed}", *extra_sets):
+            args += ["--set", s]
+        text = subprocess.run(args, check=True, capture_output=True, text=True).stdout
+        section, kept = "", []
+        for line in text.splitlines():
+            if line.startswith("["):
+                section = line.strip("[]")
+            elif "=" in line and not line.startswith("#") and f"{section}.{line.split('=')[0].strip()}" in drop_keys:
+                continue
+            kept.append(line)
+        train = os.path.join(run_state.run_dir(sweep, run), "train")
+        os.makedirs(train)
+        self.write(os.path.join(train, "config.toml"), "\n".join(kept) + "\n")
+        return run
+
+    def test_the_same_configuration_passes_and_an_edited_config_file_is_refused(self):
+        sweep = self.sweep(self.entry("rec"))
+        run = self.trained(sweep, "rec_s1")
+        self.assertTrue(run_state.check_definition(sweep, run))
+        self.edit_config("penalty = 0.1", "penalty = 1")
+        with self.assertRaises(RuntimeError) as e:
+            run_state.check_definition(sweep, run)
+        message = str(e.exception)
+        self.assertIn("run 'rec_s1' was trained with another configuration", message)
+        self.assertIn("agent.longitudinal_shield_penalty: 1.0 now, 0.1 in the run", message)
+        self.assertNotIn("longitudinal_shield_replay", message)  # only the keys that differ
+
+    def test_the_overrides_it_trained_with_keep_its_folder_and_rewrite_its_definition(self):
+        run = self.trained(self.sweep(self.entry("rec")), "rec_s1")
+        self.edit_config("penalty = 0.1", "penalty = 1")
+        sweep = self.sweep(self.entry("rec", ["agent.longitudinal_shield_penalty=0.1"], report_as="rec_v1"))
+        self.assertTrue(run_state.check_definition(sweep, sweep.run("rec_s1")))
+        with open(os.path.join(run_state.run_dir(sweep, run), "run.json")) as f:
+            self.assertEqual(json.load(f)["set"], ["agent.longitudinal_shield_penalty=0.1"])
+        self.assertEqual(sweep.run("rec_s1").controller, "rec_v1")
+
+    def test_a_key_the_run_predates_counts_only_away_from_its_default(self):
+        sweep = self.sweep(self.entry("rec"))
+        run = self.trained(sweep, "rec_s1", drop_keys=("agent.lane_change_head_loss",))
+        self.assertTrue(run_state.check_definition(sweep, run))  # absent, and the entry keeps the default
+        self.edit_config("", 'lane_change_head_loss = "forward_kl"\n')
+        with self.assertRaises(RuntimeError) as e:
+            run_state.check_definition(sweep, run)
+        self.assertIn("agent.lane_change_head_loss: 'forward_kl' now, absent (trained before the key existed)",
+                      str(e.exception))
+
+    def test_another_seed_in_the_run_is_refused(self):
+        sweep = self.sweep(self.entry("rec"))
+        self.trained(sweep, "rec_s1", extra_sets=("train.seed=7",))
+        with self.assertRaises(RuntimeError) as e:
+            run_state.check_definition(sweep, sweep.run("rec_s1"))
+        self.assertIn("train.seed: 1 now, 7 in the run", str(e.exception))
+
+    def test_a_changed_definition_and_an_unreadable_run_config_are_named(self):
+        sweep = self.sweep(self.entry("rec"))
+        untrained = sweep.run("rec_s1")
+        run_state.prepare_run(sweep, untrained)  # a folder and run.json, no training yet
+        changed = self.sweep(self.entry("rec", ["env.jerk_weight=0.05"]))
+        with self.assertRaises(RuntimeError) as e:
+            run_state.check_definition(changed, changed.run("rec_s1"))
+        self.assertIn("was made for another definition of run 'rec_s1'", str(e.exception))
+        shutil.rmtree(run_state.run_dir(sweep, untrained))
+        run = self.trained(sweep, "rec_s1")
+        with self.assertRaises(RuntimeError) as e:
+            run_state.check_definition(changed, changed.run("rec_s1"))
+        self.assertIn("env.jerk_weight: 0.05 now, 0.005 in the run", str(e.exception))
+        path = os.path.join(run_state.run_dir(sweep, run), "train", "config.toml")
+        self.write(path, "[agent\n")
+        with self.assertRaises(RuntimeError) as e:
+            run_state.check_definition(sweep, run)
+        self.assertIn(f"{path}: cannot read the run's config", str(e.exception))
+
+
+if __name__ == "__main__":
+    unittest.main()
