@@ -7,3 +7,5 @@ add_test(NAME plots_probe COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/
 set_tests_properties(plots_probe PROPERTIES LABELS "python" TIMEOUT 60)
 add_test(NAME plots_pilot_verdict COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pilot_verdict.py)
 set_tests_properties(plots_pilot_verdict PROPERTIES LABELS "python" TIMEOUT 60)
+add_test(NAME plots_study_aims COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_study_aims.py)
+set_tests_properties(plots_study_aims PROPERTIES LABELS "python" TIMEOUT 60)
