@@ -57,7 +57,7 @@ def describe(sweep, run, queue):
 def print_status(sweep):
     """Prints the table; returns 0 when every run is done, else 3."""
     queue = slurm_tasks_in_queue(job_name(sweep))
-    rows = [(r.id, *describe(sweep, r, queue)) for r in sweep.runs]
+    rows = [(r.id + (f" (as {r.controller})" if r.report_as else ""), *describe(sweep, r, queue)) for r in sweep.runs]
     width = max(len(r[0]) for r in rows)
     counts = {}
     for run_id, state, detail in rows:

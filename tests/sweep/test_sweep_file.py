@@ -2,6 +2,8 @@
 temporary directory: the file's errors, report_as, and the refusal of a run folder trained with another
 configuration than its entry resolves to now (with the real `agent print-config`; LC_BUILD_DIR names the
 build folder)."""
+import contextlib
+import io
 import json
 import os
 import shutil
@@ -69,6 +71,19 @@ class ReportAsTest(SweepDirTest):
                             "runs 'rec_s1' and 'pilot_s1' would both be reported as rec seed 1")
         sweep = self.sweep(self.entry("rec", seeds=[2]) + self.entry("pilot", report_as="rec"))
         self.assertEqual([r.controller for r in sweep.runs], ["rec", "rec"])
+
+    def test_status_and_list_name_the_controller_a_run_is_reported_as(self):
+        import run_status
+        sweep = self.sweep(self.entry("rec", seeds=[2]) + self.entry("pilot", report_as="rec"))
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            run_status.print_status(sweep)
+        lines = out.getvalue().splitlines()
+        self.assertTrue(lines[0].startswith("rec_s2 ") and "pending" in lines[0], lines)
+        self.assertTrue(lines[1].startswith("pilot_s1 (as rec) ") and "pending" in lines[1], lines)
+        listed = subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), "list", sweep.path],
+                                capture_output=True, text=True, check=True).stdout.splitlines()
+        self.assertTrue(listed[1].endswith("(reported as rec)") and not listed[0].endswith(")"), listed)
 
     def test_bad_entries_are_named(self):
         self.assert_refused(self.entry("a") + "colour = 1\n", "runs[0]", "unknown key(s) ['colour']", "report_as")
