@@ -85,6 +85,21 @@ class ReportAsTest(SweepDirTest):
                                 capture_output=True, text=True, check=True).stdout.splitlines()
         self.assertTrue(listed[1].endswith("(reported as rec)") and not listed[0].endswith(")"), listed)
 
+    def test_collect_reports_the_run_under_its_report_as(self):
+        sweep = self.sweep(self.entry("rec", seeds=[2]) + self.entry("pilot", report_as="rec"))
+        for run in sweep.runs:
+            d = run_state.prepare_run(sweep, run)
+            os.makedirs(os.path.join(d, "eval"))
+            self.write(os.path.join(d, "eval", "eval.csv"),
+                       "density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes\n"
+                       f"15,{run.label},400,0.0{run.seed},0,0.1,15,0.3,100\n")
+        out = os.path.join(self.tmp, "collected")
+        subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), "collect", sweep.path, "--out", out],
+                       capture_output=True, text=True, check=True)
+        with open(os.path.join(out, "eval.csv")) as f:
+            rows = [line.split(",")[:4] for line in f.read().splitlines()[1:]]
+        self.assertEqual(rows, [["rec", "1", "15", "400"], ["rec", "2", "15", "400"]])
+
     def test_bad_entries_are_named(self):
         self.assert_refused(self.entry("a") + "colour = 1\n", "runs[0]", "unknown key(s) ['colour']", "report_as")
         self.assert_refused(self.entry("a", report_as="a b"), "runs[0].report_as", "letters, digits")
