@@ -9,3 +9,5 @@ add_test(NAME plots_pilot_verdict COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOUR
 set_tests_properties(plots_pilot_verdict PROPERTIES LABELS "python" TIMEOUT 60)
 add_test(NAME plots_study_aims COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_study_aims.py)
 set_tests_properties(plots_study_aims PROPERTIES LABELS "python" TIMEOUT 60)
+add_test(NAME plots_close_following COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_close_following.py)
+set_tests_properties(plots_close_following PROPERTIES LABELS "python" TIMEOUT 60)
