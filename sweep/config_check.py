@@ -10,7 +10,7 @@ import os
 import subprocess
 import tomllib
 
-REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from sweep_file import REPO_ROOT
 
 
 def agent_binary():
@@ -57,8 +57,7 @@ def check(run, train_config_path):
             recorded = flatten(tomllib.load(f))
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise RuntimeError(f"{train_config_path}: cannot read the run's config: {e}") from None
-    config = run.config if os.path.isabs(run.config) else os.path.join(REPO_ROOT, run.config)
-    args = ["--config", config]
+    args = ["--config", run.config_path()]
     for s in (*run.sets, f"train.seed={run.seed}"):
         args += ["--set", s]
     expected = flatten(_print_config(args))

@@ -94,8 +94,7 @@ class Task:
             # Stopped before its first checkpoint: nothing in it can be continued.
             self.say(f"{train_dir} holds no checkpoint: starting the training again")
             shutil.rmtree(train_dir)
-        config = self.run.config if os.path.isabs(self.run.config) else os.path.join(REPO_ROOT, self.run.config)
-        cmd = [script, *bridges, "--config", config, "--seed", str(self.run.seed), "--runs-dir", self.dir,
+        cmd = [script, *bridges, "--config", self.run.config_path(), "--seed", str(self.run.seed), "--runs-dir", self.dir,
                "--run-name", "train"]
         for s in self.run.sets:
             cmd += ["--set", s]

@@ -29,6 +29,10 @@ class Run:
     sets: tuple = ()        # agent --set overrides, in order (sweep-wide ones first)
     report_as: str = ""     # the controller name collect reports the run under ("": its label)
 
+    def config_path(self):
+        """The config file, absolute (the file gives it relative to the repository root)."""
+        return self.config if os.path.isabs(self.config) else os.path.join(REPO_ROOT, self.config)
+
     @property
     def controller(self):
         """The run's name in collect's tables and policy file names: report_as, else the label."""
