@@ -14,48 +14,24 @@ replayed on every recorded state of trace T. The close-following states are thos
 usage: /usr/bin/python3 plots/close_following.py LABEL=PROBE_CSV[,PROBE_CSV...] [LABEL=... ...]
 Prints a markdown table; exits 2 on bad input, naming the file, line and column.
 """
-import csv
-import math
 import statistics
 import sys
+
+from table_io import TableError, number, read_rows
 
 GAP_MIN_M, GAP_MAX_M = 5.0, 25.0  # the leader's bumper gap that counts as close following, m
 BRAKE_MPS2 = -1.0                 # a command under this is braking
 COLUMNS = ("d_F0", "v_F0", "v_ego", "steps_to_decision", "lane_change_allowed", "accel_actor_mps2", "p_change")
 
 
-class ProbeInputError(ValueError):
-    """A missing or malformed probe table: the message names the file and the problem."""
-
-
-def number(path, line, row, column):
-    """A finite number from a cell, or ProbeInputError naming the file, line and column."""
-    try:
-        value = float(row[column])
-    except (TypeError, ValueError):
-        raise ProbeInputError(f"{path}:{line}: {column} is {row[column]!r}, not a number") from None
-    if not math.isfinite(value):
-        raise ProbeInputError(f"{path}:{line}: {column} is {row[column]!r}, not finite")
-    return value
-
-
 def close_states(path):
     """[(accel_actor_mps2, p_change, is_decision_state)] of the close-following rows of one probe table."""
-    try:
-        f = open(path, newline="")
-    except OSError as e:
-        raise ProbeInputError(f"{path}: cannot read: {e.strerror}") from None
-    with f:
-        reader = csv.DictReader(f)
-        missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
-        if missing:
-            raise ProbeInputError(f"{path}: no column {', '.join(missing)} (an `agent probe --all-episodes` table?)")
-        found = []
-        for line, row in enumerate(reader, start=2):
-            v = {c: number(path, line, row, c) for c in COLUMNS}
-            if GAP_MIN_M <= v["d_F0"] <= GAP_MAX_M and v["v_ego"] > v["v_F0"]:
-                decision = v["steps_to_decision"] == 0 and v["lane_change_allowed"] == 1
-                found.append((v["accel_actor_mps2"], v["p_change"], decision))
+    found = []
+    for line, row in read_rows(path, COLUMNS, " (an `agent probe --all-episodes` table?)"):
+        v = {c: number(path, line, c, row[c]) for c in COLUMNS}
+        if GAP_MIN_M <= v["d_F0"] <= GAP_MAX_M and v["v_ego"] > v["v_F0"]:
+            decision = v["steps_to_decision"] == 0 and v["lane_change_allowed"] == 1
+            found.append((v["accel_actor_mps2"], v["p_change"], decision))
     return found
 
 
@@ -83,7 +59,7 @@ def main(argv):
             label, _, paths = item.partition("=")
             states = [s for path in paths.split(",") if path for s in close_states(path)]
             lines.append("| " + " | ".join(summary_row(label, states)) + " |")
-    except ProbeInputError as e:
+    except TableError as e:
         print(f"close_following: error: {e}", file=sys.stderr)
         return 2
     print("\n".join(lines))

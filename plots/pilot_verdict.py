@@ -24,42 +24,15 @@ Prints a markdown table (one row per condition with both values and PASS / FAIL,
 density, reported without deciding) and the verdict line; exits 0 whatever the verdict, 2 on bad input.
 """
 import argparse
-import csv
-import math
 import os
 import sys
+
+from table_io import TableError, number, read_rows
 
 CONDITIONS = ("collisions", "r_dis", "cuts", "mean_reward", "jerk")
 JERK_MARGIN_MPS3 = 0.02  # the pilot's jerk may exceed the reference's by this much
 CUT_MPS2 = 1.0           # a "large" cut of the shield, m/s^2
 EVAL_COLUMNS = ("density", "controller", "avg_reward", "collision_rate", "avg_jerk", "lane_changes")
-
-
-class VerdictInputError(Exception):
-    """A missing or malformed input table, named with the file and what is wrong."""
-
-
-def number(path, line, name, text):
-    """A finite float from a table cell, or VerdictInputError naming the file, line and column."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise VerdictInputError(f"{path}:{line}: {name} is '{text}', not a number") from None
-    if not math.isfinite(value):
-        raise VerdictInputError(f"{path}:{line}: {name} is '{text}', not finite")
-    return value
-
-
-def read_rows(path, needed):
-    """The rows of a CSV as dicts (with their line numbers), checking that the needed columns are there."""
-    if not os.path.isfile(path):
-        raise VerdictInputError(f"{path}: no such file")
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        missing = [c for c in needed if c not in (reader.fieldnames or [])]
-        if missing:
-            raise VerdictInputError(f"{path}: missing column(s) {', '.join(missing)}")
-        return [(i + 2, row) for i, row in enumerate(reader)]
 
 
 def read_eval(path):
@@ -72,10 +45,10 @@ def read_eval(path):
 
 
 def mean_column(path, column):
-    """Mean of one column over every row of a trace; VerdictInputError if the trace has no rows."""
+    """Mean of one column over every row of a trace; TableError if the trace has no rows."""
     values = [number(path, line, column, row[column]) for line, row in read_rows(path, (column,))]
     if not values:
-        raise VerdictInputError(f"{path}: no rows")
+        raise TableError(f"{path}: no rows")
     return sum(values) / len(values)
 
 
@@ -99,13 +72,13 @@ def judge(eval_dir, reference, pilot, conditions, density):
     table = read_eval(os.path.join(eval_dir, "eval.csv"))
     densities = densities_of(table, reference)
     if not densities:
-        raise VerdictInputError(f"{eval_dir}/eval.csv: no rows for the reference '{reference}'")
+        raise TableError(f"{eval_dir}/eval.csv: no rows for the reference '{reference}'")
     if densities_of(table, pilot) != densities:
-        raise VerdictInputError(f"{eval_dir}/eval.csv: the pilot '{pilot}' has densities {densities_of(table, pilot)}, "
+        raise TableError(f"{eval_dir}/eval.csv: the pilot '{pilot}' has densities {densities_of(table, pilot)}, "
                                 f"the reference {densities}")
     at = str(density)
     if any(c in conditions for c in ("r_dis", "cuts")) and at not in densities:
-        raise VerdictInputError(f"{eval_dir}/eval.csv: no density {at} (has {', '.join(densities)})")
+        raise TableError(f"{eval_dir}/eval.csv: no density {at} (has {', '.join(densities)})")
     rows = []
     for condition in conditions:
         if condition == "collisions":
@@ -129,7 +102,7 @@ def judge(eval_dir, reference, pilot, conditions, density):
                 rows.append((f"jerk at {d} veh/km at most the reference's + {JERK_MARGIN_MPS3} m/s^3", ref, pil,
                              pil <= ref + JERK_MARGIN_MPS3 + 1e-12))
         else:
-            raise VerdictInputError(f"unknown condition '{condition}' (expected {', '.join(CONDITIONS)})")
+            raise TableError(f"unknown condition '{condition}' (expected {', '.join(CONDITIONS)})")
     lane_changes = [(d, table[(reference, d)]["lane_changes"], table[(pilot, d)]["lane_changes"]) for d in densities]
     return rows, lane_changes
 
@@ -163,7 +136,7 @@ def main(argv):
     conditions = [c for c in args.conditions.split(",") if c]
     try:
         rows, lane_changes = judge(args.eval_dir, args.reference, args.pilot, conditions, args.density)
-    except VerdictInputError as e:
+    except TableError as e:
         print(f"pilot_verdict: {e}", file=sys.stderr)
         return 2
     text = report(args.reference, args.pilot, rows, lane_changes)

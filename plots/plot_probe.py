@@ -11,25 +11,11 @@ usage: /usr/bin/python3 plots/plot_probe.py --x d_F0 [--group d_R1] --out FIG.pn
 """
 import argparse
 import csv
-import math
 import sys
 
+from table_io import TableError, number
+
 UNITS = {"v": "m/s", "d": "m", "a": "m/s^2"}  # by the first letter of a state entry's name
-
-
-class ProbeTableError(ValueError):
-    """A missing or malformed probe table: the message names the file and the problem."""
-
-
-def number(path, line, row, column):
-    """A finite number from a row of a probe table."""
-    try:
-        v = float(row[column])
-    except (TypeError, ValueError):
-        raise ProbeTableError(f"{path}:{line}: {column} is {row[column]!r}, not a number")
-    if not math.isfinite(v):
-        raise ProbeTableError(f"{path}:{line}: {column} is {row[column]!r}, not finite")
-    return v
 
 
 def read_curves(path, x, group=None):
@@ -39,20 +25,20 @@ def read_curves(path, x, group=None):
         wanted = {x, "accel_actor_mps2", "p_change"} | ({group} if group else set())
         missing = wanted - set(reader.fieldnames or [])
         if missing:
-            raise ProbeTableError(f"{path}: missing column(s) {', '.join(sorted(missing))} (a table of agent probe?)")
+            raise TableError(f"{path}: missing column(s) {', '.join(sorted(missing))} (a table of agent probe?)")
         curves = {}
         for line, row in enumerate(reader, start=2):
-            key = number(path, line, row, group) if group else None
-            point = (number(path, line, row, x), number(path, line, row, "accel_actor_mps2"),
-                     number(path, line, row, "p_change"))
+            key = number(path, line, group, row[group]) if group else None
+            point = (number(path, line, x, row[x]), number(path, line, "accel_actor_mps2", row["accel_actor_mps2"]),
+                     number(path, line, "p_change", row["p_change"]))
             curves.setdefault(key, []).append(point)
     if not curves:
-        raise ProbeTableError(f"{path}: no rows")
+        raise TableError(f"{path}: no rows")
     for key, points in curves.items():
         points.sort()
         if len({p[0] for p in points}) < 2:
             where = f" at {group} = {key:g}" if group else ""
-            raise ProbeTableError(f"{path}: {x} takes one value{where}: sweep it (agent probe --sweep {x}=FROM:TO:COUNT)")
+            raise TableError(f"{path}: {x} takes one value{where}: sweep it (agent probe --sweep {x}=FROM:TO:COUNT)")
     return curves
 
 
@@ -99,7 +85,7 @@ def main(argv):
     for item in args.tables:
         label, sep, path = item.partition("=")
         if not sep or not label or not path:
-            raise ProbeTableError(f"{item!r}: expected LABEL=PROBE_CSV")
+            raise TableError(f"{item!r}: expected LABEL=PROBE_CSV")
         tables.append((label, read_curves(path, args.x, args.group)))
     plot(tables, args.x, args.group, args.out)
     print(f"wrote {args.out}")
@@ -108,5 +94,5 @@ def main(argv):
 if __name__ == "__main__":
     try:
         main(sys.argv[1:])
-    except (ProbeTableError, OSError) as e:
+    except (TableError, OSError) as e:
         sys.exit(f"plot_probe.py: {e}")

@@ -19,40 +19,13 @@ Usage:
 Prints the markdown (and writes it to --out); exits 0 whatever the verdict, 2 on bad input.
 """
 import argparse
-import csv
-import math
 import os
 import sys
 
+from table_io import TableError, number, read_rows
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 PAPER_RESULTS = os.path.join(os.path.dirname(HERE), "sweep", "paper_results.csv")  # the paper's table
-
-
-class AimsInputError(Exception):
-    """A missing or malformed table, or a controller it lacks, named with the file."""
-
-
-def read_table(path, needed):
-    """The rows of a CSV as (line number, dict), checking that the needed columns are there."""
-    if not os.path.isfile(path):
-        raise AimsInputError(f"{path}: no such file")
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        missing = [c for c in needed if c not in (reader.fieldnames or [])]
-        if missing:
-            raise AimsInputError(f"{path}: no column {', '.join(missing)}")
-        return list(enumerate(reader, start=2))
-
-
-def number(path, line, column, text):
-    """A finite float from a cell, or AimsInputError naming the file, line and column."""
-    try:
-        value = float(text)
-    except (TypeError, ValueError):
-        raise AimsInputError(f"{path}:{line}: {column} is {text!r}, not a number") from None
-    if not math.isfinite(value):
-        raise AimsInputError(f"{path}:{line}: {column} is {text!r}, not finite")
-    return value
 
 
 def density_key(text, path, line):
@@ -65,7 +38,7 @@ def read_summary(path):
     metrics = ("avg_reward", "avg_speed", "avg_jerk")
     needed = ["controller", "density", "seeds"] + [f"{m}_{p}" for m in metrics for p in ("mean", "lo", "hi")]
     cells = {}
-    for line, row in read_table(path, needed):
+    for line, row in read_rows(path, needed):
         values = {k: number(path, line, k, row[k]) for k in needed[2:]}
         cells[(row["controller"], density_key(row["density"], path, line))] = values
     return cells
@@ -74,13 +47,13 @@ def read_summary(path):
 def read_seed_collisions(path, controller):
     """{density: [(seed, collisions, episodes)]} of the controller's per-seed rows in eval.csv."""
     found = {}
-    for line, row in read_table(path, ["controller", "seed", "density", "episodes", "collision_rate"]):
+    for line, row in read_rows(path, ["controller", "seed", "density", "episodes", "collision_rate"]):
         if row["controller"] != controller:
             continue
         episodes = number(path, line, "episodes", row["episodes"])
         rate = number(path, line, "collision_rate", row["collision_rate"])
         if not 0 <= rate <= 1:
-            raise AimsInputError(f"{path}:{line}: collision_rate is {row['collision_rate']!r}, not in [0, 1]")
+            raise TableError(f"{path}:{line}: collision_rate is {row['collision_rate']!r}, not in [0, 1]")
         found.setdefault(density_key(row["density"], path, line), []).append(
             (row["seed"], round(rate * episodes), int(episodes)))
     return found
@@ -89,20 +62,20 @@ def read_seed_collisions(path, controller):
 def read_paper(path, controller):
     """{density: {"avg_speed", "avg_jerk"}} of the paper's row for the controller."""
     found = {}
-    for line, row in read_table(path, ["controller", "density", "avg_speed", "avg_jerk"]):
+    for line, row in read_rows(path, ["controller", "density", "avg_speed", "avg_jerk"]):
         if row["controller"] == controller:
             found[density_key(row["density"], path, line)] = {
                 k: number(path, line, k, row[k]) for k in ("avg_speed", "avg_jerk")}
     if not found:
-        raise AimsInputError(f"{path}: no rows of {controller}")
+        raise TableError(f"{path}: no rows of {controller}")
     return found
 
 
 def cell(summary, controller, density, path):
-    """The summary cell of a controller at a density, or AimsInputError naming what is missing."""
+    """The summary cell of a controller at a density, or TableError naming what is missing."""
     if (controller, density) not in summary:
         known = sorted({c for c, _ in summary})
-        raise AimsInputError(f"{path}: no row of {controller} at {density} veh/km (controllers: {', '.join(known)})")
+        raise TableError(f"{path}: no row of {controller} at {density} veh/km (controllers: {', '.join(known)})")
     return summary[(controller, density)]
 
 
@@ -140,7 +113,7 @@ def aims(seeds_dir, controller, pasac, driver, paper_controller, paper_path=PAPE
         ours = cell(summary, controller, d, summary_path)
         per_seed = collisions.get(d, [])
         if not per_seed:
-            raise AimsInputError(f"{eval_path}: no rows of {controller} at {d} veh/km")
+            raise TableError(f"{eval_path}: no rows of {controller} at {d} veh/km")
         hit = [f"seed {s}: {n}" for s, n, _ in per_seed if n > 0]
         add("no collision in any seed's episodes", d,
             f"{sum(n for _, n, _ in per_seed)} / {sum(e for _, _, e in per_seed)} episodes, {plural(len(per_seed))}",
@@ -184,7 +157,7 @@ def main(argv=None):
     a = p.parse_args(argv)
     try:
         text, held, total = aims(a.seeds_dir, a.controller, a.pasac, a.driver, a.paper)
-    except AimsInputError as e:
+    except TableError as e:
         print(f"study_aims: error: {e}", file=sys.stderr)
         return 2
     sys.stdout.write(text)

@@ -63,9 +63,9 @@ class CloseFollowingTest(unittest.TestCase):
             f.write("episode,step,d_F0\n0,0,10\n")
         done = self.run_script(f"p={short}")
         self.assertEqual(done.returncode, 2)
-        self.assertIn("no column v_F0", done.stderr)
+        self.assertIn("missing column(s) v_F0", done.stderr)
         done = self.run_script(f"p={os.path.join(self.tmp, 'none.csv')}")
-        self.assertIn("cannot read", done.stderr)
+        self.assertIn("none.csv: no such file", done.stderr)
         self.assertEqual(self.run_script("no-label").returncode, 2)
 
 

@@ -105,21 +105,21 @@ class PilotVerdictTest(unittest.TestCase):
     def test_bad_input_is_named(self):
         folder = write_folder(os.path.join(self.tmp, "c"), metrics_for(self.ref, self.good),
                               {"rec": [-2.0], "pil": [-1.0]}, {})
-        with self.assertRaisesRegex(pilot_verdict.VerdictInputError, r"probe_rec_d18.csv: no such file"):
+        with self.assertRaisesRegex(pilot_verdict.TableError, r"probe_rec_d18.csv: no such file"):
             self.verdict(folder)
-        with self.assertRaisesRegex(pilot_verdict.VerdictInputError, r"unknown condition 'speed'"):
+        with self.assertRaisesRegex(pilot_verdict.TableError, r"unknown condition 'speed'"):
             self.verdict(folder, ["speed"])
-        with self.assertRaisesRegex(pilot_verdict.VerdictInputError, r"no rows for the reference 'other'"):
+        with self.assertRaisesRegex(pilot_verdict.TableError, r"no rows for the reference 'other'"):
             pilot_verdict.judge(folder, "other", "pil", ["jerk"], 18)
         with open(os.path.join(folder, "eval.csv")) as f:
             text = f.read()
         with open(os.path.join(folder, "eval.csv"), "w") as f:
             f.write(text.replace("0.31,12", "nan,12"))
-        with self.assertRaisesRegex(pilot_verdict.VerdictInputError, r"eval.csv:\d+: avg_jerk is 'nan', not finite"):
+        with self.assertRaisesRegex(pilot_verdict.TableError, r"eval.csv:\d+: avg_jerk is 'nan', not finite"):
             self.verdict(folder, ["jerk"])
         with open(os.path.join(folder, "eval.csv"), "w") as f:
             f.write("\n".join(line for line in text.splitlines() if not line.startswith("18,pil")) + "\n")
-        with self.assertRaisesRegex(pilot_verdict.VerdictInputError, r"the pilot 'pil' has densities \['10', '15'\]"):
+        with self.assertRaisesRegex(pilot_verdict.TableError, r"the pilot 'pil' has densities \['10', '15'\]"):
             self.verdict(folder, ["jerk"])
         err = io.StringIO()
         with redirect_stderr(err):

@@ -50,16 +50,16 @@ class PlotProbeTest(unittest.TestCase):
 
     def test_bad_tables_are_named(self):
         path = write_table(os.path.join(self.tmp, "one.csv"), [(5, 0, -1.0, 0.5), (5, 10, -2.0, 0.4)])
-        with self.assertRaisesRegex(plot_probe.ProbeTableError, r"d_F0 takes one value at d_R1 = 0: sweep it"):
+        with self.assertRaisesRegex(plot_probe.TableError, r"d_F0 takes one value at d_R1 = 0: sweep it"):
             plot_probe.read_curves(path, "d_F0", "d_R1")
-        with self.assertRaisesRegex(plot_probe.ProbeTableError, r"missing column\(s\) gap"):
+        with self.assertRaisesRegex(plot_probe.TableError, r"missing column\(s\) gap"):
             plot_probe.read_curves(path, "gap")
         bad = os.path.join(self.tmp, "bad.csv")
         with open(path) as f, open(bad, "w") as g:
             g.write(f.read().replace("-2.0", "nan"))
-        with self.assertRaisesRegex(plot_probe.ProbeTableError, r"bad.csv:3: accel_actor_mps2 is 'nan', not finite"):
+        with self.assertRaisesRegex(plot_probe.TableError, r"bad.csv:3: accel_actor_mps2 is 'nan', not finite"):
             plot_probe.read_curves(bad, "d_R1")
-        with self.assertRaisesRegex(plot_probe.ProbeTableError, r"expected LABEL=PROBE_CSV"):
+        with self.assertRaisesRegex(plot_probe.TableError, r"expected LABEL=PROBE_CSV"):
             plot_probe.main(["--x", "d_F0", "--out", os.path.join(self.tmp, "x.png"), path])
 
 

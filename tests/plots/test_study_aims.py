@@ -102,7 +102,7 @@ class StudyAimsTest(unittest.TestCase):
         good = {10: (0.06, 0, 15.0, 0.25), 15: (0.07, 0, 15.0, 0.28)}
         self.study([good])
         out = os.path.join(self.tmp, "collected")
-        with self.assertRaises(study_aims.AimsInputError) as e:
+        with self.assertRaises(study_aims.TableError) as e:
             study_aims.aims(out, "nobody", "pasac", "sumo", "paper_pidlag", self.paper)
         self.assertIn("no row of nobody at 10 veh/km (controllers: pasac, rec, sumo)", str(e.exception))
         summary = os.path.join(out, "summary.csv")

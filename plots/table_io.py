@@ -1,0 +1,39 @@
+"""Reading the CSV tables the plot scripts take: rows with their line numbers, and finite numbers from cells.
+
+Every error is a TableError whose message names the file, and the line and column where there is one.
+"""
+
+import csv
+import math
+import os
+
+
+class TableError(ValueError):
+    """A missing or malformed table: the message names the file and what is wrong."""
+
+
+def read_rows(path, needed, hint=""):
+    """[(line number, row dict)] of a CSV, checking that the needed columns are there (hint follows a miss)."""
+    if not os.path.isfile(path):
+        raise TableError(f"{path}: no such file")
+    try:
+        f = open(path, newline="")
+    except OSError as e:
+        raise TableError(f"{path}: cannot read: {e.strerror}") from None
+    with f:
+        reader = csv.DictReader(f)
+        missing = [c for c in needed if c not in (reader.fieldnames or [])]
+        if missing:
+            raise TableError(f"{path}: missing column(s) {', '.join(missing)}{hint}")
+        return list(enumerate(reader, start=2))
+
+
+def number(path, line, column, text):
+    """A finite float from a cell's text, or TableError naming the file, line and column."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise TableError(f"{path}:{line}: {column} is {text!r}, not a number") from None
+    if not math.isfinite(value):
+        raise TableError(f"{path}:{line}: {column} is {text!r}, not finite")
+    return value
