@@ -8,6 +8,7 @@
 #   launch_scripts/sweep.sh collect SWEEP_FILE [--out DIR] [--policies DIR]
 #                                 eval.csv, summary.csv/.md (95 % bootstrap), curves, episode figures, policies
 #   launch_scripts/sweep.sh list SWEEP_FILE                 the runs the file expands to
+#   launch_scripts/sweep.sh check SWEEP_FILE                whether the started runs' folders match their entries
 # Example: launch_scripts/sweep.sh run sweep/examples/tiny.toml --local 2
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -46,11 +46,11 @@ def _read_json(path):
         raise RuntimeError(f"{path}: unreadable ({e}); delete it to start this run afresh") from None
 
 
-def check_definition(sweep, run):
+def check_definition(sweep, run, rewrite=True):
     """Refuses a run folder made for another run, or whose training used another configuration than the
     entry's config file and overrides resolve to now; returns whether run.json exists. A trained run whose
     entry now names its configuration otherwise (other overrides that resolve to what it trained with) keeps
-    its folder, and its run.json takes the new definition."""
+    its folder, and (with rewrite) its run.json takes the new definition."""
     d = run_dir(sweep, run)
     path = os.path.join(d, "run.json")
     existing = _read_json(path)
@@ -67,7 +67,8 @@ def check_definition(sweep, run):
                 f"{path} was made for another definition of run '{run.id}':\n  on disk: {json.dumps(existing)}\n"
                 f"  in {sweep.path}: {json.dumps(run.definition())}\n"
                 f"give the changed entry another label, or delete {d} to train it again")
-        _write_json(path, run.definition())  # what it trained with, as the entry names it now
+        if rewrite:
+            _write_json(path, run.definition())  # what it trained with, as the entry names it now
     return True
 
 

@@ -14,6 +14,8 @@ usage (through launch_scripts/sweep.sh):
                                              DIR/<controller>_s<seed>.lcp (controller: report_as
                                              or the label)
   sweep.sh list SWEEP_FILE                   the runs the file expands to (id, config, --set overrides)
+  sweep.sh check SWEEP_FILE                  whether every started run's folder still matches its entry (after
+                                             an edit of the file or of a config), changing nothing
 The sweep file format: sweep/README.md.
 """
 import argparse
@@ -45,7 +47,8 @@ def parse_args(argv):
                      help="with --time: seconds before the limit at which a task checkpoints and requeues (120)")
     run.add_argument("--sbatch-arg", action="append", default=[], help="one more #SBATCH line, e.g. --sbatch-arg=--qos=long")
     run.add_argument("--dry-run", action="store_true", help="with --slurm: print the batch script, submit nothing")
-    for name, text in (("status", "one line per run"), ("list", "the runs the file expands to")):
+    for name, text in (("status", "one line per run"), ("list", "the runs the file expands to"),
+                       ("check", "whether the started runs' folders match their entries")):
         s = sub.add_parser(name, help=text)
         s.add_argument("sweep_file")
     col = sub.add_parser("collect", help="tables and curves from the evaluated runs")
@@ -56,6 +59,32 @@ def parse_args(argv):
     task.add_argument("sweep_file")
     task.add_argument("run_id")
     return p.parse_args(argv)
+
+
+def check_runs(sweep):
+    """One line per run: whether its folder matches its entry; folders no entry names. 0 if all match, 1 if not."""
+    refused = 0
+    for r in sweep.runs:
+        try:
+            stored = run_state._read_json(os.path.join(run_state.run_dir(sweep, r), "run.json"))
+            started = run_state.check_definition(sweep, r, rewrite=False)
+        except RuntimeError as e:
+            refused += 1
+            print(f"{r.id}: REFUSED: {e}")
+            continue
+        if not started:
+            print(f"{r.id}: not started")
+        elif stored != r.definition():
+            print(f"{r.id}: matches (trained with what the entry resolves to; run.json takes the entry's new wording)")
+        else:
+            print(f"{r.id}: matches")
+    runs_dir = os.path.join(sweep.out_dir, "runs")
+    named = {r.id for r in sweep.runs}
+    for folder in sorted(os.listdir(runs_dir)) if os.path.isdir(runs_dir) else []:
+        if folder not in named and os.path.isdir(os.path.join(runs_dir, folder)):
+            print(f"{folder}: a folder no entry names (collect still reads it)")
+    print(f"{len(sweep.runs)} runs, {refused} refused")
+    return 1 if refused else 0
 
 
 def main(argv=None):
@@ -73,6 +102,8 @@ def main(argv=None):
                 reported = f"  (reported as {r.controller})" if r.report_as else ""
                 print(f"{r.id}  {r.config or '(SUMO driver)'}  {' '.join(r.sets)}{reported}")
             return 0
+        if args.command == "check":
+            return check_runs(sweep)
         if args.command == "status":
             import run_status
             return run_status.print_status(sweep)

@@ -190,6 +190,33 @@ class ConfigDriftTest(SweepDirTest):
             run_state.check_definition(sweep, run)
         self.assertIn(f"{path}: cannot read the run's config", str(e.exception))
 
+    def test_check_lists_each_run_and_changes_nothing(self):
+        sweep = self.sweep(self.entry("rec", seeds=(1, 2)))
+        run = self.trained(sweep, "rec_s1")
+        os.makedirs(os.path.join(self.tmp, "out", "runs", "old_variant_s1"))
+        self.edit_config("penalty = 0.1", "penalty = 1")
+        self.sweep(self.entry("rec", ["agent.longitudinal_shield_penalty=0.1"], seeds=(1, 2)))
+        run_json = os.path.join(run_state.run_dir(sweep, run), "run.json")
+        with open(run_json) as f:
+            before = f.read()
+        done = self.check_command()
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertIn("rec_s1: matches (trained with what the entry resolves to", done.stdout)
+        self.assertIn("rec_s2: not started", done.stdout)
+        self.assertIn("old_variant_s1: a folder no entry names", done.stdout)
+        with open(run_json) as f:
+            self.assertEqual(f.read(), before)  # check writes nothing
+        self.sweep(self.entry("rec", seeds=(1, 2)))  # the entry without the override: penalty 1 now, 0.1 trained
+        done = self.check_command()
+        self.assertEqual(done.returncode, 1)
+        self.assertIn("rec_s1: REFUSED", done.stdout)
+        self.assertIn("agent.longitudinal_shield_penalty: 1.0 now, 0.1 in the run", done.stdout)
+        self.assertIn("2 runs, 1 refused", done.stdout)
+
+    def check_command(self):
+        return subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), "check",
+                               os.path.join(self.tmp, "s.toml")], capture_output=True, text=True)
+
 
 if __name__ == "__main__":
     unittest.main()
