@@ -51,7 +51,7 @@ TEST(TrainConfig, RecommendedConfigsChangeOnlyTheirNamedKeys) {
     EXPECT_EQ(agent::algorithm_name(c.agent.algorithm), algorithm) << name;
     EXPECT_TRUE(c.agent.longitudinal_shield.enabled) << name;
     EXPECT_EQ(c.train.shield_replay, "proposed") << name;
-    EXPECT_EQ(c.train.shield_penalty, 0.1) << name;
+    EXPECT_EQ(c.train.shield_penalty, 1.0) << name;
     EXPECT_EQ(c.agent.ego_lane_change_mode, 512) << name;
     EXPECT_EQ(c.agent.accel_lag_alpha, 0.2) << name;
     EXPECT_EQ(c.env.jerk_weight, 0.05) << name;
