@@ -16,10 +16,12 @@ Writes into DIR (default SWEEP_DIR/collected):
                         list of the runs left out
   training_curves.png   mean over seeds and min-max band of return, cost, lambda and collision rate
   episodes/             the paper's figures 3, 5 and 7 per controller, from its runs' evaluation traces
-                        (sweep/episode_figures.py)
+                        (sweep/episode_figures.py); without --controllers, figures no run draws any
+                        more are removed
 With --policies DIR, every evaluated run's exported actor (train/policy.lcp) is copied to
 DIR/<controller>_s<seed>.lcp, the file its rows were evaluated with. A run's controller is its label unless
---report-as (the sweep file's report_as) names it otherwise.
+--report-as (the sweep file's report_as) names it otherwise; an older copy of a run's policy under another
+<name>_s<seed>.lcp is named on stderr (DIR may hold other policies, so nothing there is deleted).
 Runs without eval/eval.csv, or whose state.json (written by the sweep tool) is not "done", are left out
 of the tables and listed. The tables need only the standard library; the curves and figures need
 matplotlib and are skipped (and reported) without it.
@@ -30,6 +32,7 @@ import functools
 import json
 import math
 import os
+import re
 import random
 import sys
 
@@ -434,6 +437,41 @@ def copy_policies(runs, policies_dir):
     return written
 
 
+def stale_policy_copies(runs, policies_dir):
+    """[(path, run_id, current path)]: files of policies_dir named <name>_s<seed>.lcp that hold the policy of an
+    evaluated run now copied under another name (left behind when a run's controller changed)."""
+    if not os.path.isdir(policies_dir):
+        return []
+    current = {}
+    for run in runs:
+        source = os.path.join(run.train_dir(), "policy.lcp")
+        if run.kind == "policy" and os.path.isfile(source):
+            with open(source, "rb") as f:
+                current.setdefault(f.read(), []).append((run.run_id, f"{run.controller}_s{run.seed}.lcp"))
+    stale = []
+    for name in sorted(os.listdir(policies_dir)):
+        if not re.fullmatch(r".+_s\d+\.lcp", name):
+            continue
+        with open(os.path.join(policies_dir, name), "rb") as f:
+            owners = current.get(f.read(), [])
+        if owners and name not in [target for _, target in owners]:
+            run_id, target = owners[0]
+            stale.append((os.path.join(policies_dir, name), run_id, os.path.join(policies_dir, target)))
+    return stale
+
+
+def remove_stale_figures(episodes_dir, drawn):
+    """Deletes the .png files of episodes_dir that this collect did not draw (a controller renamed or gone, an
+    episode kind its runs no longer have); returns their paths."""
+    removed = []
+    for name in sorted(os.listdir(episodes_dir)) if os.path.isdir(episodes_dir) else []:
+        path = os.path.join(episodes_dir, name)
+        if name.endswith(".png") and path not in drawn:
+            os.remove(path)
+            removed.append(path)
+    return removed
+
+
 def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_dir=None, report_as=None):
     """Writes eval.csv, summary.csv, summary.md, training_curves.png and episodes/ into out_dir, and with
     policies_dir the evaluated runs' policies; returns the paths written. controllers: names to plot (None:
@@ -485,8 +523,14 @@ def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_d
             raise CollectError(f"episode figures: {e}") from None
         written += figures
         notes += missing
+        if not controllers:  # every controller drawn: the folder holds exactly this collect's figures
+            for path in remove_stale_figures(os.path.join(out_dir, "episodes"), set(figures)):
+                print(f"collect: removed {path} (no run draws it now)", file=sys.stderr)
     if policies_dir:
         written += copy_policies(evaluated, policies_dir)
+        for path, run_id, target in stale_policy_copies(evaluated, policies_dir):
+            print(f"collect: {path} holds the policy of run {run_id}, copied now as {target}; "
+                  f"delete the old copy", file=sys.stderr)
     path = os.path.join(out_dir, "summary.md")
     write_text(path, markdown(summary, read_paper_results(), skipped, notes))
     written.insert(2, path)

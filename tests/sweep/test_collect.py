@@ -582,6 +582,28 @@ class PoliciesTest(TempDirTest):
         self.assertEqual(err.returncode, 2)
         self.assertIn("expected RUN_ID=CONTROLLER", err.stderr)
 
+    def test_renaming_a_controller_removes_its_old_figures_and_names_its_old_policy(self):
+        self.standard_sweep()
+        self.write_policies()
+        write_trace(os.path.join(self.sweep, "runs", "b_pidlag_s1"), "b_pidlag", 15, {0: (50, 20, False)})
+        out, policies = os.path.join(self.tmp, "out"), os.path.join(self.tmp, "policies")
+        os.makedirs(policies)
+        with open(os.path.join(policies, "hand_made_s1.lcp"), "wb") as f:
+            f.write(collect.POLICY_MAGIC + b"not a run's")
+        quiet_collect(self.sweep, out, policies_dir=policies)
+        episodes = os.path.join(out, "episodes")
+        self.assertIn("b_pidlag_lane_change.png", os.listdir(episodes))
+        _, err = quiet_collect(self.sweep, out, policies_dir=policies, report_as={"b_pidlag_s1": "b_new"})
+        self.assertEqual(sorted(os.listdir(episodes)), ["b_new_lane_change.png"])
+        self.assertIn(f"removed {os.path.join(episodes, 'b_pidlag_lane_change.png')}", err)
+        old, new = os.path.join(policies, "b_pidlag_s1.lcp"), os.path.join(policies, "b_new_s1.lcp")
+        self.assertIn(f"{old} holds the policy of run b_pidlag_s1, copied now as {new}", err)
+        self.assertTrue(os.path.isfile(old))  # named, not deleted
+        self.assertNotIn("hand_made_s1.lcp", err)
+        self.assertNotIn("a_pasac_s1.lcp holds", err)
+        quiet_collect(self.sweep, out, controllers=["a_pasac"], report_as={"b_pidlag_s1": "b_new"})
+        self.assertEqual(sorted(os.listdir(episodes)), ["b_new_lane_change.png"])  # a subset removes nothing
+
     def test_a_foreign_or_missing_policy_is_named_and_nothing_is_half_written(self):
         self.standard_sweep()
         self.write_policies()
