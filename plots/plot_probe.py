@@ -10,28 +10,22 @@ before the mask) below.
 usage: /usr/bin/python3 plots/plot_probe.py --x d_F0 [--group d_R1] --out FIG.png LABEL=PROBE_CSV [LABEL=PROBE_CSV ...]
 """
 import argparse
-import csv
 import sys
 
-from table_io import TableError, number
+from table_io import TableError, number, read_rows
 
 UNITS = {"v": "m/s", "d": "m", "a": "m/s^2"}  # by the first letter of a state entry's name
 
 
 def read_curves(path, x, group=None):
     """{group value (None without a group): [(x, accel_actor_mps2, p_change), ...] in x order} of a probe table."""
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        wanted = {x, "accel_actor_mps2", "p_change"} | ({group} if group else set())
-        missing = wanted - set(reader.fieldnames or [])
-        if missing:
-            raise TableError(f"{path}: missing column(s) {', '.join(sorted(missing))} (a table of agent probe?)")
-        curves = {}
-        for line, row in enumerate(reader, start=2):
-            key = number(path, line, group, row[group]) if group else None
-            point = (number(path, line, x, row[x]), number(path, line, "accel_actor_mps2", row["accel_actor_mps2"]),
-                     number(path, line, "p_change", row["p_change"]))
-            curves.setdefault(key, []).append(point)
+    wanted = [x, "accel_actor_mps2", "p_change"] + ([group] if group else [])
+    curves = {}
+    for line, row in read_rows(path, wanted, " (a table of agent probe?)"):
+        key = number(path, line, group, row[group]) if group else None
+        point = (number(path, line, x, row[x]), number(path, line, "accel_actor_mps2", row["accel_actor_mps2"]),
+                 number(path, line, "p_change", row["p_change"]))
+        curves.setdefault(key, []).append(point)
     if not curves:
         raise TableError(f"{path}: no rows")
     for key, points in curves.items():

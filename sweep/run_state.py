@@ -48,14 +48,15 @@ def _read_json(path):
 
 def check_definition(sweep, run, rewrite=True):
     """Refuses a run folder made for another run, or whose training used another configuration than the
-    entry's config file and overrides resolve to now; returns whether run.json exists. A trained run whose
-    entry now names its configuration otherwise (other overrides that resolve to what it trained with) keeps
-    its folder, and (with rewrite) its run.json takes the new definition."""
+    entry's config file and overrides resolve to now. Returns None without a run.json, "same" when it holds the
+    entry's definition, "reworded" for a trained run whose entry now names its configuration otherwise (other
+    overrides that resolve to what it trained with): it keeps its folder, and (with rewrite) its run.json takes
+    the new definition."""
     d = run_dir(sweep, run)
     path = os.path.join(d, "run.json")
     existing = _read_json(path)
     if existing is None:
-        return False
+        return None
     trained_config = os.path.join(d, "train", "config.toml")
     trained = run.kind == "policy" and os.path.isfile(trained_config)
     if trained:
@@ -69,13 +70,14 @@ def check_definition(sweep, run, rewrite=True):
                 f"give the changed entry another label, or delete {d} to train it again")
         if rewrite:
             _write_json(path, run.definition())  # what it trained with, as the entry names it now
-    return True
+        return "reworded"
+    return "same"
 
 
 def prepare_run(sweep, run):
     """Creates the run folder and its run.json; refuses a folder that holds another definition."""
     d = run_dir(sweep, run)
-    if not check_definition(sweep, run):
+    if check_definition(sweep, run) is None:
         os.makedirs(d, exist_ok=True)
         _write_json(os.path.join(d, "run.json"), run.definition())
     return d

@@ -66,15 +66,14 @@ def check_runs(sweep):
     refused = 0
     for r in sweep.runs:
         try:
-            stored = run_state._read_json(os.path.join(run_state.run_dir(sweep, r), "run.json"))
-            started = run_state.check_definition(sweep, r, rewrite=False)
+            match = run_state.check_definition(sweep, r, rewrite=False)
         except RuntimeError as e:
             refused += 1
             print(f"{r.id}: REFUSED: {e}")
             continue
-        if not started:
+        if match is None:
             print(f"{r.id}: not started")
-        elif stored != r.definition():
+        elif match == "reworded":
             print(f"{r.id}: matches (trained with what the entry resolves to; run.json takes the entry's new wording)")
         else:
             print(f"{r.id}: matches")
