@@ -11,18 +11,14 @@ usage: /usr/bin/python3 plots/episode_returns.py RUN_DIR [RUN_DIR ...]
   RUN_DIR: a folder with eval/eval_episodes.csv (a sweep's results/seeds/runs/<run_id>) or eval_episodes.csv
   (an `eval.sh --out` folder)
 """
-import csv
-import math
 import os
 import statistics
 import sys
 
+from table_io import TableError, number, read_rows
+
 LOW_RETURN = -100.0  # an episode return below this counts as a bad episode
 WORST_SHOWN = 3  # lowest returns listed and left out of the last column
-
-
-class EpisodeTableError(ValueError):
-    """A missing or malformed eval_episodes.csv: the message names the file and the problem."""
 
 
 def episodes_path(run_dir):
@@ -30,27 +26,19 @@ def episodes_path(run_dir):
     for candidate in (os.path.join(run_dir, "eval", "eval_episodes.csv"), os.path.join(run_dir, "eval_episodes.csv")):
         if os.path.exists(candidate):
             return candidate
-    raise EpisodeTableError(f"{run_dir}: no eval/eval_episodes.csv or eval_episodes.csv")
+    raise TableError(f"{run_dir}: no eval/eval_episodes.csv or eval_episodes.csv")
 
 
 def read_episodes(path):
     """{(controller, density): [(return, steps), ...]} from an eval_episodes.csv."""
     groups = {}
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        missing = {"density", "controller", "steps", "return"} - set(reader.fieldnames or [])
-        if missing:
-            raise EpisodeTableError(f"{path}: missing column(s) {', '.join(sorted(missing))}")
-        for line, row in enumerate(reader, start=2):
-            try:
-                ret, steps = float(row["return"]), int(row["steps"])
-            except (TypeError, ValueError):
-                raise EpisodeTableError(f"{path}:{line}: bad 'return' or 'steps' ({row['return']!r}, {row['steps']!r})")
-            if steps <= 0 or not math.isfinite(ret):
-                raise EpisodeTableError(f"{path}:{line}: 'steps' must be positive and 'return' finite")
-            groups.setdefault((row["controller"], row["density"]), []).append((ret, steps))
+    for line, row in read_rows(path, ("density", "controller", "steps", "return")):
+        ret, steps = number(path, line, "return", row["return"]), number(path, line, "steps", row["steps"])
+        if steps <= 0 or steps != int(steps):
+            raise TableError(f"{path}:{line}: steps is {row['steps']!r}, not a positive whole number")
+        groups.setdefault((row["controller"], row["density"]), []).append((ret, int(steps)))
     if not groups:
-        raise EpisodeTableError(f"{path}: no episodes")
+        raise TableError(f"{path}: no episodes")
     return groups
 
 
@@ -87,7 +75,7 @@ def main(argv):
         return 0 if argv else 2
     try:
         print(report(argv))
-    except (EpisodeTableError, OSError) as e:
+    except TableError as e:
         print(f"episode_returns: {e}", file=sys.stderr)
         return 1
     return 0

@@ -51,12 +51,15 @@ class EpisodeReturnsTest(unittest.TestCase):
 
     def test_bad_tables_are_named(self):
         run = write_table(os.path.join(self.tmp, "bad"), [(10, 100, "oops")])
-        with self.assertRaisesRegex(episode_returns.EpisodeTableError, r"eval_episodes.csv:2: bad 'return'"):
+        with self.assertRaisesRegex(episode_returns.TableError, r"eval_episodes.csv:2: return is 'oops', not a number"):
             episode_returns.report([run])
         run = write_table(os.path.join(self.tmp, "inf"), [(10, 100, "inf")])
-        with self.assertRaisesRegex(episode_returns.EpisodeTableError, r":2: 'steps' must be positive and 'return'"):
+        with self.assertRaisesRegex(episode_returns.TableError, r":2: return is 'inf', not finite"):
             episode_returns.report([run])
-        with self.assertRaisesRegex(episode_returns.EpisodeTableError, r"nowhere: no eval/eval_episodes.csv"):
+        run = write_table(os.path.join(self.tmp, "zero"), [(10, 0, 1.0)])
+        with self.assertRaisesRegex(episode_returns.TableError, r":2: steps is '0', not a positive whole number"):
+            episode_returns.report([run])
+        with self.assertRaisesRegex(episode_returns.TableError, r"nowhere: no eval/eval_episodes.csv"):
             episode_returns.report([os.path.join(self.tmp, "nowhere")])
         self.assertEqual(episode_returns.main([os.path.join(self.tmp, "nowhere")]), 1)
 
