@@ -16,6 +16,9 @@ usage (through launch_scripts/sweep.sh):
   sweep.sh list SWEEP_FILE                   the runs the file expands to (id, config, --set overrides)
   sweep.sh check SWEEP_FILE                  whether every started run's folder still matches its entry (after
                                              an edit of the file or of a config), changing nothing
+  sweep.sh checkpoints SWEEP_FILE            the newest checkpoint of every started, unfinished run, one path a
+                                             line: with the committed folders, what another machine needs to
+                                             resume them exactly
 The sweep file format: sweep/README.md.
 """
 import argparse
@@ -48,7 +51,8 @@ def parse_args(argv):
     run.add_argument("--sbatch-arg", action="append", default=[], help="one more #SBATCH line, e.g. --sbatch-arg=--qos=long")
     run.add_argument("--dry-run", action="store_true", help="with --slurm: print the batch script, submit nothing")
     for name, text in (("status", "one line per run"), ("list", "the runs the file expands to"),
-                       ("check", "whether the started runs' folders match their entries")):
+                       ("check", "whether the started runs' folders match their entries"),
+                       ("checkpoints", "the newest checkpoint of every started, unfinished run")):
         s = sub.add_parser(name, help=text)
         s.add_argument("sweep_file")
     col = sub.add_parser("collect", help="tables and curves from the evaluated runs")
@@ -86,6 +90,25 @@ def check_runs(sweep):
     return 1 if refused else 0
 
 
+def list_checkpoints(sweep):
+    """Prints the latest.ckpt of every started, unfinished run; names on stderr the runs still training (their
+    checkpoint is replaced while they go on) and the started runs without one. Returns 0."""
+    for r in sweep.runs:
+        st = run_state.read_state(sweep, r)
+        if st.get("state") in (None, run_state.DONE) or r.kind != "policy" or st.get("trained"):
+            continue  # not started, finished, or trained (an evaluation needs only train/policy.lcp)
+        path = os.path.join(run_state.run_dir(sweep, r), "train", "checkpoints", "latest.ckpt")
+        if not os.path.isfile(path):
+            print(f"sweep: {r.id} has no checkpoint yet: another machine trains it from step 0", file=sys.stderr)
+            continue
+        if st.get("host") == run_state.this_host() and run_state.pid_alive(st.get("pid")) \
+                and st.get("state") == "training":
+            print(f"sweep: {r.id} is still training: stop the sweep first (SIGINT) for a checkpoint of its last step",
+                  file=sys.stderr)
+        print(path)
+    return 0
+
+
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     try:
@@ -103,6 +126,8 @@ def main(argv=None):
             return 0
         if args.command == "check":
             return check_runs(sweep)
+        if args.command == "checkpoints":
+            return list_checkpoints(sweep)
         if args.command == "status":
             import run_status
             return run_status.print_status(sweep)

@@ -213,8 +213,36 @@ class ConfigDriftTest(SweepDirTest):
         self.assertIn("agent.longitudinal_shield_penalty: 1.0 now, 0.1 in the run", done.stdout)
         self.assertIn("2 runs, 1 refused", done.stdout)
 
+    def test_checkpoints_lists_what_a_resume_elsewhere_needs(self):
+        sweep = self.sweep(self.entry("rec", seeds=(1, 2, 3, 4, 5)))
+        folders = {}
+        for run_id, state in (("rec_s1", {"state": "done", "trained": True}),
+                              ("rec_s2", {"state": "interrupted"}),
+                              ("rec_s3", {"state": "evaluating", "trained": True}),
+                              ("rec_s4", {"state": "training", "host": run_state.this_host(), "pid": os.getpid()})):
+            run = sweep.run(run_id)
+            folders[run_id] = run_state.prepare_run(sweep, run)
+            os.makedirs(os.path.join(folders[run_id], "train", "checkpoints"))
+            self.write(os.path.join(folders[run_id], "train", "checkpoints", "latest.ckpt"), "x")
+            run_state.write_state(sweep, run, "training")
+            with open(os.path.join(folders[run_id], "state.json"), "w") as f:
+                json.dump(state, f)
+        os.remove(os.path.join(folders["rec_s4"], "train", "checkpoints", "latest.ckpt"))
+        done = self.command("checkpoints")
+        self.assertEqual(done.returncode, 0, done.stderr)
+        # only the interrupted run: s1 is done, s3 trained (its evaluation reads policy.lcp), s5 not started
+        self.assertEqual(done.stdout.splitlines(), [os.path.join(folders["rec_s2"], "train", "checkpoints", "latest.ckpt")])
+        self.assertIn("rec_s4 has no checkpoint yet", done.stderr)
+        self.write(os.path.join(folders["rec_s4"], "train", "checkpoints", "latest.ckpt"), "x")
+        done = self.command("checkpoints")
+        self.assertEqual(len(done.stdout.splitlines()), 2)
+        self.assertIn("rec_s4 is still training: stop the sweep first", done.stderr)  # this process is its pid
+
     def check_command(self):
-        return subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), "check",
+        return self.command("check")
+
+    def command(self, name):
+        return subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), name,
                                os.path.join(self.tmp, "s.toml")], capture_output=True, text=True)
 
 
