@@ -66,8 +66,9 @@ def pick_episode(episodes, kind, window_s=5.0):
     return None
 
 
-def draw(steps, title, out):
-    """Speed, acceleration and leader gap of one episode's steps over time, into a PNG."""
+def draw(steps, title, out, source=None):
+    """Speed, acceleration and leader gap of one episode's steps over time, into a PNG (source, if given, goes
+    into the PNG's "Source" text: where the episode came from)."""
     t = [float(r["sim_time_s"]) for r in steps]
     series = [("v_ego", "ego speed (m/s)"), ("a_ego", "ego acceleration (m/s^2)"),
               ("d_F0", "gap to leader (m)")]
@@ -85,7 +86,7 @@ def draw(steps, title, out):
     fig.suptitle(title)
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
-    fig.savefig(out, dpi=110)
+    fig.savefig(out, dpi=110, metadata={"Source": source} if source else None)
     plt.close(fig)
 
 

@@ -518,13 +518,14 @@ def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_d
     if plot_seed_curves is not None:
         import episode_figures
         try:
-            figures, missing = episode_figures.draw_all(evaluated, os.path.join(out_dir, "episodes"), controllers)
+            figures, kept, missing = episode_figures.draw_all(evaluated, os.path.join(out_dir, "episodes"),
+                                                              controllers)
         except (OSError, ValueError, KeyError) as e:
             raise CollectError(f"episode figures: {e}") from None
         written += figures
         notes += missing
-        if not controllers:  # every controller drawn: the folder holds exactly this collect's figures
-            for path in remove_stale_figures(os.path.join(out_dir, "episodes"), set(figures)):
+        if not controllers:  # every controller drawn or kept: the folder holds exactly those figures
+            for path in remove_stale_figures(os.path.join(out_dir, "episodes"), set(figures) | set(kept)):
                 print(f"collect: removed {path} (no run draws it now)", file=sys.stderr)
     if policies_dir:
         written += copy_policies(evaluated, policies_dir)

@@ -81,18 +81,50 @@ def find_episode(runs, pick):
     return None
 
 
+def figure_source(path):
+    """The run id a figure was drawn from (the first word of its PNG "Source" text), "" for a figure drawn
+    without one, None when there is no such file."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except FileNotFoundError:
+        return None
+    pos = 8  # after the PNG signature: chunks of length (4 bytes), type (4), data, CRC (4)
+    while pos + 8 <= len(data):
+        length, kind = int.from_bytes(data[pos:pos + 4], "big"), data[pos + 4:pos + 8]
+        if kind == b"tEXt":
+            key, _, text = data[pos + 8:pos + 8 + length].partition(b"\0")
+            if key == b"Source":
+                return text.decode("latin-1").split(" ")[0]
+        if kind == b"IDAT":
+            break  # text chunks come before the image data here
+        pos += 12 + length
+    return ""
+
+
 def draw_all(runs, out_dir, controllers=None):
-    """Draws every figure that the evaluated runs have an episode for; returns (written paths, notes on the
-    figures left out). runs: collect.Run objects whose evaluation is done."""
+    """Draws every figure that the evaluated runs have an episode for; returns (written paths, kept paths, notes
+    on the figures left out). A figure drawn from one of the controller's runs that has no traces here (a
+    clone: traces are not committed) is kept as it is, since drawing it again could pick another episode;
+    those are the kept paths (a figure without its source: kept when any of the runs has no traces).
+    runs: collect.Run objects whose evaluation is done."""
     by_label = {}
     for run in runs:
         by_label.setdefault(run.controller, []).append(run)
-    written, notes = [], []
+    written, kept, notes = [], [], []
     for label in sorted(by_label):
         if controllers and label not in controllers:
             continue
         label_runs = sorted(by_label[label], key=lambda r: (r.seed is not None, r.seed or 0))
+        without = [r.run_id for r in label_runs if not traces_of(r)]
         for pick, title in FIGURES:
+            path = os.path.join(out_dir, f"{label}_{pick}.png")
+            source = figure_source(path)
+            if without and (source == "" or source in without):
+                kept.append(path)
+                notes.append(f"`{label}`: the figure of {title} is kept, not drawn again: no eval/traces in "
+                             f"{source or ', '.join(without)} (launch_scripts/eval.sh writes them again)")
+                continue
             found = find_episode(label_runs, pick)
             if found is None:
                 notes.append(f"`{label}`: no figure of {title}: no such episode in its traces")
@@ -100,11 +132,11 @@ def draw_all(runs, out_dir, controllers=None):
             run, density, ep, steps = found
             seed = "SUMO's driver" if run.seed is None else f"seed {run.seed}"
             env_seed = steps[0].get("seed", "")
-            path = os.path.join(out_dir, f"{label}_{pick}.png")
             plot_episode.draw(steps, f"{label}, {seed}, {density} veh/km, evaluation episode {ep} "
-                                     f"(env seed {env_seed}): {title}\n(dashed: lane change; cross: collision)", path)
+                                     f"(env seed {env_seed}): {title}\n(dashed: lane change; cross: collision)", path,
+                              source=f"{run.run_id} {density} veh/km episode {ep}")
             written.append(path)
-    return written, notes
+    return written, kept, notes
 
 
 def main(argv=None):
@@ -122,7 +154,7 @@ def main(argv=None):
         print(f"episode_figures: error: {e}", file=sys.stderr)
         return 1
     controllers = [c for c in a.controllers.split(",") if c] if a.controllers else None
-    written, notes = draw_all(collect.evaluated_runs(runs, skipped), a.out, controllers)
+    written, _, notes = draw_all(collect.evaluated_runs(runs, skipped), a.out, controllers)
     for path in written:
         print(f"wrote {path}")
     for n in notes:

@@ -19,6 +19,7 @@ sys.path.insert(0, os.path.join(ROOT, "sweep"))
 import collect  # noqa: E402
 import episode_figures  # noqa: E402
 import plot_seed_curves  # noqa: E402
+from episode_figures import plot_episode  # noqa: E402
 
 EVAL_HEADER = "density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes"
 EPISODES_HEADER = ("episode,global_step,bridge,seed,length,return,train_return,cost,collided,truncated,"
@@ -522,6 +523,37 @@ class EpisodeFiguresTest(TempDirTest):
         md = read_text(os.path.join(self.tmp, "out", "summary.md"))
         self.assertIn("`a_pasac`: no figure of a collision after a lane change", md)
         self.assertIn("`b_pidlag`: no figure of a lane change", md)
+
+    def test_a_clone_without_traces_keeps_the_figures_it_cannot_draw_again(self):
+        self.standard_sweep()
+        s1 = os.path.join(self.sweep, "runs", "a_pasac_s1")
+        write_trace(s1, "a_pasac", 15, {0: (50, 20, False), 3: (40, None, True)})
+        out = os.path.join(self.tmp, "out")
+        quiet_collect(self.sweep, out)
+        episodes = os.path.join(out, "episodes")
+        figure = os.path.join(episodes, "a_pasac_lane_change.png")
+        self.assertEqual(episode_figures.figure_source(figure), "a_pasac_s1")
+        with open(figure, "rb") as f:
+            before = f.read()
+        shutil.rmtree(os.path.join(s1, "eval", "traces"))  # what a clone has: traces are not committed
+        write_trace(os.path.join(self.sweep, "runs", "a_pasac_s2"), "a_pasac", 15, {1: (50, 20, False)})
+        legacy = os.path.join(episodes, "b_pidlag_lane_change.png")
+        plot_episode.draw([{"sim_time_s": "0", "v_ego": "1", "a_ego": "0", "d_F0": "5", "lane_change_executed": "0",
+                           "collided": "0"}], "no source", legacy)
+        self.assertEqual(episode_figures.figure_source(legacy), "")
+        written, _ = quiet_collect(self.sweep, out)
+        with open(figure, "rb") as f:
+            self.assertEqual(f.read(), before)  # seed 1's figure stays: seed 2's traces would give another
+        self.assertNotIn(figure, written)
+        self.assertTrue(os.path.isfile(legacy))  # drawn before figures named their run; b's runs have no traces
+        self.assertEqual(sorted(os.listdir(episodes)), ["a_pasac_collision_following.png", "a_pasac_lane_change.png",
+                                                        "b_pidlag_lane_change.png"])
+        md = read_text(os.path.join(out, "summary.md"))
+        self.assertIn("`a_pasac`: the figure of a lane change is kept, not drawn again: no eval/traces in a_pasac_s1",
+                      md)
+        write_trace(s1, "a_pasac", 15, {2: (50, 20, False)})  # traces back (eval.sh again): drawn again
+        written, _ = quiet_collect(self.sweep, out)
+        self.assertIn(figure, written)
 
 
 class PoliciesTest(TempDirTest):
