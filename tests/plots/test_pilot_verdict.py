@@ -15,13 +15,15 @@ EVAL_HEADER = "density,controller,episodes,avg_reward,collision_rate,avg_accel,a
 
 
 def write_folder(root, metrics, r_dis, cuts):
-    """An evaluation folder: metrics {(controller, density): (reward, collision_rate, jerk, lane_changes)},
+    """An evaluation folder: metrics {(controller, density): (reward, collision_rate, jerk, lane_changes[, speed])},
     r_dis {controller: per-step values at 18 veh/km}, cuts {controller: (actor, sent) pairs at 18 veh/km}."""
     os.makedirs(os.path.join(root, "traces"), exist_ok=True)
     with open(os.path.join(root, "eval.csv"), "w") as f:
         f.write(EVAL_HEADER)
-        for (controller, density), (reward, collisions, jerk, changes) in metrics.items():
-            f.write(f"{density},{controller},100,{reward},{collisions},0.1,15.0,{jerk},{changes}\n")
+        for (controller, density), values in metrics.items():
+            reward, collisions, jerk, changes = values[:4]
+            speed = values[4] if len(values) > 4 else 15.0
+            f.write(f"{density},{controller},100,{reward},{collisions},0.1,{speed},{jerk},{changes}\n")
     for controller, values in r_dis.items():
         with open(os.path.join(root, "traces", f"{controller}_d18.csv"), "w") as f:
             f.write("episode,step,r_dis,reward\n")
@@ -101,6 +103,54 @@ class PilotVerdictTest(unittest.TestCase):
         passed, rows, _ = self.verdict(folder, ["collisions", "r_dis", "mean_reward", "jerk"])
         self.assertEqual(len(rows), 6)
         self.assertTrue(all(passed.values()))
+
+    def test_a_pilot_of_two_seeds_is_judged_seed_by_seed_and_on_the_means(self):
+        paper = os.path.join(self.tmp, "paper.csv")
+        with open(paper, "w") as f:
+            f.write("controller,density,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes,note\n")
+            for density, speed, jerk in ((10, 14.5, 0.29), (15, 14.4, 0.315), (18, 14.2, 0.29)):
+                f.write(f"paper_pasac_pidlag,{density},0,0,0.08,{speed},{jerk},100,\n")
+                f.write(f"paper_pasac,{density},0,0,0.08,1,9,100,\n")  # another controller: never read
+        metrics = {}
+        rows = {"r1": [(0.05, 0, 0.26, 10), (0.09, 0, 0.25, 12), (0.03, 0, 0.27, 14)],
+                "r2": [(-0.02, 0, 0.56, 10), (0.00, 0, 0.46, 12), (-0.01, 0, 0.47, 14)],
+                "p1": [(0.04, 0, 0.25, 11, 15.0), (0.08, 0, 0.24, 12, 15.1), (0.02, 0, 0.26, 9, 15.0)],
+                "p2": [(0.03, 0, 0.28, 11, 14.9), (0.05, 0, 0.29, 12, 14.6), (0.00, 0, 0.29, 9, 14.3)]}
+        for controller, values in rows.items():
+            for density, v in zip((10, 15, 18), values):
+                metrics[(controller, density)] = v
+        folder = write_folder(os.path.join(self.tmp, "two"), metrics, {}, {})
+        conditions = ["collisions", "paper_jerk", "paper_speed", "mean_reward"]
+        got, lane_changes = pilot_verdict.judge(folder, ["r1", "r2"], ["p1", "p2"], conditions, 18, paper)
+        self.assertEqual(len(got), 2 + 6 + 6 + 1)
+        self.assertTrue(all(ok for *_x, ok in got), got)
+        by_name = {name: (r, p) for name, r, p, _ok in got}
+        self.assertEqual(by_name["p2: jerk at 15 veh/km at most the paper's (reference column: the paper)"], (0.315, 0.29))
+        self.assertEqual(by_name["p2: speed at 18 veh/km at least the paper's (reference column: the paper)"], (14.2, 14.3))
+        ref_mean, pil_mean = by_name["mean over the densities and the seeds of the average reward at least the "
+                                     "reference's"]
+        self.assertAlmostEqual(ref_mean, 0.14 / 6)
+        self.assertAlmostEqual(pil_mean, 0.22 / 6)
+        self.assertEqual(lane_changes[0], ("10", "10 / 10", "11 / 11"))
+        # one seed over the paper's jerk at one density, one under its speed: each fails alone, named by its seed
+        metrics[("p2", 10)] = (0.03, 0, 0.291, 11, 14.9)
+        metrics[("p1", 18)] = (0.02, 0, 0.26, 9, 14.19)
+        folder = write_folder(os.path.join(self.tmp, "two_bad"), metrics, {}, {})
+        got, _ = pilot_verdict.judge(folder, ["r1", "r2"], ["p1", "p2"], conditions, 18, paper)
+        self.assertEqual([name for name, _r, _p, ok in got if not ok],
+                         ["p2: jerk at 10 veh/km at most the paper's (reference column: the paper)",
+                          "p1: speed at 18 veh/km at least the paper's (reference column: the paper)"])
+        out = io.StringIO()
+        with redirect_stdout(out):
+            pilot_verdict.main([folder, "--reference", "r1,r2", "--pilot", "p1,p2", "--conditions",
+                                ",".join(conditions), "--paper", paper])
+        self.assertIn("verdict: p1,p2 FAILS (13 of 15 conditions hold)", out.getvalue())
+        with self.assertRaisesRegex(pilot_verdict.TableError, r"2 pilot\(s\) \(p1, p2\) and 1 reference"):
+            pilot_verdict.judge(folder, ["r1"], ["p1", "p2"], conditions, 18, paper)
+        with open(paper, "w") as f:
+            f.write("controller,density,avg_speed,avg_jerk\npaper_pasac_pidlag,10,14.5,0.29\n")
+        with self.assertRaisesRegex(pilot_verdict.TableError, r"paper.csv: no paper_pasac_pidlag row at 15, 18"):
+            pilot_verdict.judge(folder, ["r1", "r2"], ["p1", "p2"], conditions, 18, paper)
 
     def test_bad_input_is_named(self):
         folder = write_folder(os.path.join(self.tmp, "c"), metrics_for(self.ref, self.good),
