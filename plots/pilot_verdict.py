@@ -132,12 +132,10 @@ def judge(eval_dir, reference, pilot, conditions, density, paper_csv=PAPER_CSV):
                 metric = "avg_jerk" if condition == "paper_jerk" else "avg_speed"
                 for d in densities:
                     ref, pil = paper[(PAPER_CONTROLLER, d)][metric], table[(pil_name, d)][metric]
-                    if metric == "avg_jerk":
-                        rows.append((f"{who}jerk at {d} veh/km at most the paper's (reference column: the paper)",
-                                     ref, pil, pil <= ref + 1e-12))
-                    else:
-                        rows.append((f"{who}speed at {d} veh/km at least the paper's (reference column: the paper)",
-                                     ref, pil, pil >= ref - 1e-12))
+                    name, bound, ok = (("jerk", "at most", pil <= ref + 1e-12) if metric == "avg_jerk"
+                                       else ("speed", "at least", pil >= ref - 1e-12))
+                    rows.append((f"{who}{name} at {d} veh/km {bound} the paper's (reference column: the paper)",
+                                 ref, pil, ok))
             else:
                 raise TableError(f"unknown condition '{condition}' (expected {', '.join(CONDITIONS)})")
     if many:
