@@ -101,8 +101,8 @@ def list_checkpoints(sweep):
         if not os.path.isfile(path):
             print(f"sweep: {r.id} has no checkpoint yet: another machine trains it from step 0", file=sys.stderr)
             continue
-        if st.get("host") == run_state.this_host() and run_state.pid_alive(st.get("pid")) \
-                and st.get("state") == "training":
+        import run_status
+        if run_status.describe(sweep, r, None)[0] == "running":  # the same check as `status`
             print(f"sweep: {r.id} is still training: stop the sweep first (SIGINT) for a checkpoint of its last step",
                   file=sys.stderr)
         print(path)
