@@ -12,8 +12,11 @@ tmp="$(mktemp -d)"
 trap 'pkill -KILL -f -- "--run-name faults" 2>/dev/null || true; [ -n "${KEEP_TMP:-}" ] || rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 run="$tmp/runs/faults"
-total=5000
-small=(--set agent.learning_starts=300 --set agent.batch_size=32 --set agent.buffer_capacity=20000
+# The budget must outlast the second outage: a reconnection takes about a second of wall time (supervisor
+# restart + the agent's retry wait), which is 1,000-2,000 steps on a fast machine with one bridge left.
+total=8000
+small=(--set connection.retry_initial_s=0.1 --set connection.retry_max_s=1
+       --set agent.learning_starts=300 --set agent.batch_size=32 --set agent.buffer_capacity=20000
        --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]"
        --set train.log_every_steps=100 --set train.checkpoint_every_steps=1000 --set env.time_limit_s=30)
 
@@ -28,10 +31,11 @@ wait_step() {
     sleep 0.1
   done
 }
-# Waits until train.log holds $2 lines matching $1.
+# Waits until train.log holds $2 lines matching $1 (train.sh must still run).
 wait_log() {
   local deadline=$((SECONDS + 120))
   while [ "$(grep -c -- "$1" "$run/train.log" || true)" -lt "$2" ]; do
+    kill -0 "$train_pid" 2>/dev/null || { tail -20 "$run/train.log" >&2; fail "train.sh ended before train.log had '$1' (x$2)"; }
     [ $SECONDS -lt $deadline ] || { tail -20 "$run/train.log" >&2; fail "train.log has no '$1' (x$2) within 120 s"; }
     sleep 0.1
   done
@@ -50,7 +54,7 @@ down_at="$(last_step)"
 wait_log "serving again" 1
 echo "stack 1 serving again at step $(last_step) (was down from step $down_at)"
 
-wait_step $(( $(last_step) + 1000 ))
+wait_step $(( $(last_step) + 200 ))
 bridge2="$(cat "$run/stack2/bridge.pid")"
 kill -KILL "$bridge2"
 echo "killed the bridge of stack 2 (pid $bridge2) at step $(last_step)"
@@ -71,10 +75,13 @@ interrupted="$(awk -F, 'NR > 1 && $NF == 1' "$run/episodes.csv" | wc -l)"
 awk -F, 'NR > 1 && $NF == 1 && $9 == 1 { exit 1 }' "$run/episodes.csv" || fail "an interrupted episode is logged as a collision"
 echo "episodes interrupted: $interrupted; $(grep -c 'serving again' "$run/train.log") reconnections"
 
-# Evaluation with a fault: every episode is still in the table, once.
+# Evaluation with a fault: every episode is still in the table, once. The tiny policy crashes within a few
+# seconds of driving, so both shields keep its episodes to their full 120 s (9,600 steps in all): the kill
+# half a second in lands long before the end.
 policy="$run/policy.lcp"
 "$root/launch_scripts/eval.sh" --bridges 1 --policy "faults=$policy" --no-sumo-driver --episodes 8 --densities 15 \
-  --out "$tmp/eval" --set env.time_limit_s=60 >"$tmp/eval.log" 2>&1 &
+  --out "$tmp/eval" --set env.time_limit_s=120 --set eval.lane_change_shield=true \
+  --set eval.longitudinal_shield=true >"$tmp/eval.log" 2>&1 &
 eval_pid=$!
 deadline=$((SECONDS + 60))
 while ! grep -q "lane-change shield" "$tmp/eval.log" 2>/dev/null; do
