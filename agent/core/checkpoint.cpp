@@ -47,6 +47,7 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   put_phase_input(w, c.phase_input);
   put_version5_fields(w, c.longitudinal_shield, c.accel_lag_alpha);
   w.put(static_cast<std::uint32_t>(c.lane_change_head_loss));
+  w.put(c.action_smoothness_weight);
 }
 
 PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
@@ -86,6 +87,7 @@ PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
     if (loss > 1) throw CheckpointError("unknown lane_change_head_loss code " + std::to_string(loss));
     c.lane_change_head_loss = static_cast<LaneChangeHeadLoss>(loss);
   }
+  if (version >= 7) c.action_smoothness_weight = r.get<double>("action_smoothness_weight");
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {

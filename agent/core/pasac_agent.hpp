@@ -35,11 +35,11 @@ struct UpdateMetrics {
 class PasacAgent {
  public:
   // Version of the checkpoint file format.
-  static constexpr std::uint32_t kCheckpointVersion = 6;  // 2 adds the lane-change shield, 3 the ego's
+  static constexpr std::uint32_t kCheckpointVersion = 7;  // 2 adds the lane-change shield, 3 the ego's
                                                           // lane-change mode, 4 the PID smoothing and the
                                                           // phase input, 5 the longitudinal shield and the
-                                                          // actuator lag, 6 the lane-change head's loss;
-                                                          // 1 to 5 still load
+                                                          // actuator lag, 6 the lane-change head's loss,
+                                                          // 7 the action smoothness weight; 1 to 6 still load
 
   // A fresh agent; state_low/high (state_dim each) are the env spec's bounds used for scaling.
   // Throws std::invalid_argument on a bad config or bounds.

@@ -121,6 +121,8 @@ void PasacConfig::validate() const {
   require(lane_change_head_loss == LaneChangeHeadLoss::kReverseKl ||
               lane_change_head_loss == LaneChangeHeadLoss::kForwardKl,
           "lane_change_head_loss unknown");
+  require(finite(action_smoothness_weight) && action_smoothness_weight >= 0,
+          "action_smoothness_weight must be a finite number >= 0");
   require(jc_window_episodes > 0, "jc_window_episodes must be > 0");
   lane_change_shield.validate();
   longitudinal_shield.validate();

@@ -141,6 +141,9 @@ struct PasacConfig {
   PhaseInput phase_input = PhaseInput::kNone;  // decision-phase input of the actor and every critic (none: the paper)
   LaneChangeHeadLoss lane_change_head_loss = LaneChangeHeadLoss::kReverseKl;  // the lane-change logits' loss
                                         // (reverse_kl: the paper); training only, the policy file does not carry it
+  double action_smoothness_weight = 0.0;  // w of the actor's temporal smoothness term w mean (a(s) - a(s'))^2 over
+                                        // the batch's non-terminal transitions, a = b + k tanh(mu) the deterministic
+                                        // command, per (m/s^2)^2 >= 0 (0: none, the paper); training only
   PidConfig pid;                        // PID Lagrangian (PASAC-PIDLag only)
   ShieldSettings lane_change_shield;    // lane-change shield (off: the paper)
   int ego_lane_change_mode = 0;         // env.ego_lane_change_mode: the ego's SUMO lane-change mode sent with

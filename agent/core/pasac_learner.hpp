@@ -52,12 +52,14 @@ struct CriticStats {
 
 // Losses and statistics of the actor part of a step.
 struct ActorStats {
-  double actor_loss = 0.0;   // (L_r + lambda L_c) / (1 + lambda)
+  double actor_loss = 0.0;   // (L_r + lambda L_c) / (1 + lambda) + L_smooth
   double loss_r = 0.0;       // L_r
   double loss_c = 0.0;       // L_c (PIDLag)
   double logp_c_mean = 0.0;  // mean log pi_c(a_c|s) (minus the continuous entropy estimate)
   double entropy_d_mean = 0.0;  // mean discrete entropy -sum p log p (0 where masked)
   double std_mean = 0.0;     // mean sigma of u
+  double smoothness_loss = 0.0;  // L_smooth = w mean (a(s) - a(s'))^2, terminal s' counting 0
+                                 // (agent.action_smoothness_weight; 0 without it)
 };
 
 template <class T>
@@ -102,6 +104,12 @@ class PasacLearner {
     if (batch == batch_) return;
     batch_ = batch;
     ws_actor_.resize(actor.sizes(), batch);
+    if (config_.action_smoothness_weight > 0) {
+      ws_actor_next_.resize(actor.sizes(), batch);
+      actor_in_next_.resize(config_.input_dim(), batch);
+      smooth_grad_ = Vector::Zero(actor.num_params());
+      smooth_mu_.resize(batch);
+    }
     ws_q1_.resize(q1.sizes(), batch);  // its hidden deltas serve every critic's backward pass
     ws_q2_.resize(q1.sizes(), batch, false);
     ws_qc_.resize(q1.sizes(), batch, false);
@@ -143,6 +151,13 @@ class PasacLearner {
     const T w = T(1) / (static_cast<T>(n) * (T(1) + lam));  // d mean((.)/(1+lambda)) / d(per-sample term)
     const bool forward_kl = config_.lane_change_head_loss == LaneChangeHeadLoss::kForwardKl;
     const Matrix& actor_x = policy_then_critics(batch.state, noise, batch.allowed, pol_, critic_in_, q1, q2, qc);
+    const bool smooth = config_.action_smoothness_weight > 0;
+    const Matrix* next_x = nullptr;  // the actor's input at s' (smoothness term only)
+    double smoothness_loss = 0.0;
+    if (smooth) {
+      next_x = &actor_input(batch.next_state, heads_, actor_in_next_);
+      smoothness_loss = smoothness_output_grads(batch, *next_x);
+    }
     const Matrix& o1 = ws_q1_.output();
     const Matrix& o2 = ws_q2_.output();
     Matrix& gc = ws_qc_.output_grad();
@@ -217,14 +232,20 @@ class PasacLearner {
       const T t = pol_.tanh_u(i);
       // d(per-sample loss)/du: through the critics' action input and the squash term -log(1 - tanh^2 u).
       const T du = grad_feat_(i) * feat_scale * (T(1) - t * t) + w * alpha * T(2) * t;
-      ga(0, i) = du;
+      ga(0, i) = du + (smooth ? smooth_mu_(i) : T(0));
       ga(1, i) = pol_.inside(i) * (-w * alpha + du * pol_.std(i) * pol_.eps(i));
     }
     actor.backward_params(actor_x, ws_actor_, actor_grad);
+    if (smooth) {
+      actor.backward_params(*next_x, ws_actor_next_, smooth_grad_);
+      actor_grad += smooth_grad_;
+    }
     const double inv_n = 1.0 / n;
     stats.loss_r = sum_r * inv_n;
     stats.loss_c = sum_c * inv_n;
-    stats.actor_loss = (stats.loss_r + static_cast<double>(lam) * stats.loss_c) / (1.0 + static_cast<double>(lam));
+    stats.smoothness_loss = smoothness_loss;
+    stats.actor_loss =
+        (stats.loss_r + static_cast<double>(lam) * stats.loss_c) / (1.0 + static_cast<double>(lam)) + smoothness_loss;
     stats.logp_c_mean = sum_logp * inv_n;
     stats.entropy_d_mean = sum_ent * inv_n;
     stats.std_mean = sum_std * inv_n;
@@ -295,6 +316,31 @@ class PasacLearner {
     c2.forward(critic_input, ws_q2_);
     if (config_.uses_cost()) cc.forward(critic_input, ws_qc_);
     return actor_x;
+  }
+  // The temporal smoothness term L_smooth = (w / n) sum_i (1 - done_i) (a_i - a'_i)^2, a = k tanh(mu) (+ b, which
+  // cancels) the deterministic command at s (ws_actor_, already forward) and at s' (forwarded here from next_x into
+  // ws_actor_next_). Writes dL/dmu(s) into smooth_mu_ (1 x n) and dL/d(output at s') into ws_actor_next_'s output
+  // gradient (only the mean row is non-zero); returns L_smooth.
+  double smoothness_output_grads(const Batch<T>& batch, const Matrix& next_x) {
+    const int n = batch.size();
+    actor.forward(next_x, ws_actor_next_);
+    const Matrix& out = ws_actor_.output();
+    const Matrix& out_next = ws_actor_next_.output();
+    Matrix& g_next = ws_actor_next_.output_grad();
+    g_next.setZero();
+    const T k = static_cast<T>(config_.accel_scale);
+    const T w = static_cast<T>(config_.action_smoothness_weight);
+    const T two_w_over_n = T(2) * w / static_cast<T>(n);
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const T t = std::tanh(out(0, i)), t_next = std::tanh(out_next(0, i));
+      const T live = T(1) - batch.terminated(i);
+      const T diff = live * k * (t - t_next);  // a(s) - a(s'), m/s^2 (0 when s' is terminal)
+      sum += static_cast<double>(diff * diff);
+      smooth_mu_(i) = two_w_over_n * diff * k * (T(1) - t * t);
+      g_next(0, i) = -two_w_over_n * diff * k * (T(1) - t_next * t_next);
+    }
+    return static_cast<double>(w) * sum / n;
   }
   // Writes the critic action input row from a policy sample: tanh(u) = (a_c - b)/k if scaled, else a_c.
   void write_action_feature(const PolicySample<T>& pol, Matrix& input) const {
@@ -377,6 +423,10 @@ class PasacLearner {
   Matrix critic_in_next_;  // [s'; phase; action feature of a'], (input_dim+1 x batch)
   PolicySample<T> pol_, pol_next_;  // policy at s and at s'
   Matrix actor_in_;        // the actor's input when it must not see a_ego, (input_dim x batch)
+  nn::MlpWorkspace<T> ws_actor_next_;  // actor at s' in the actor step (smoothness term only)
+  Matrix actor_in_next_;   // the actor's input at s' when it must not see a_ego, (input_dim x batch)
+  Vector smooth_grad_;     // the smoothness term's gradient through the actor at s', (num_params)
+  Row smooth_mu_;          // dL_smooth/dmu at s, (1 x batch)
   Row target_;             // y, (1 x batch)
   Row target_cost_;        // y_c, (1 x batch)
   Row grad_feat_;          // dLoss/d(critic action input), (1 x batch)

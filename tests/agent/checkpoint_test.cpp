@@ -137,7 +137,7 @@ TEST_F(CorruptFile, TruncatedFileIsRefused) {
 TEST_F(CorruptFile, OtherVersionIsRefused) {
   bytes[8] = static_cast<char>(bytes[8] + 1);
   write_bytes(path, bytes);
-  EXPECT_NE(load_error().find("unsupported version 7"), std::string::npos) << load_error();
+  EXPECT_NE(load_error().find("unsupported version 8"), std::string::npos) << load_error();
 }
 
 TEST_F(CorruptFile, WrongMagicIsRefused) {
@@ -241,6 +241,8 @@ constexpr std::size_t kContainerHeader = 8 + 4 + 8 + 8;  // magic, version, payl
 constexpr std::size_t kVersion5Bytes = 1 + 8 + 8 + 8;
 // Bytes version 6 adds after the version-5 config fields of a checkpoint: the lane-change head's loss (u32).
 constexpr std::size_t kVersion6CheckpointBytes = 4;
+// Bytes version 7 adds after the version-6 config fields of a checkpoint: the action smoothness weight (f64).
+constexpr std::size_t kVersion7CheckpointBytes = 8;
 
 // A container rewritten as an older `version` without its last `drop` payload bytes (the fields later
 // versions added).
@@ -308,9 +310,9 @@ std::size_t mode_offset(const PasacConfig& c) {
          5 * 8 + 4 + 4 + 8 + (1 + 8 + 8 + 1);
 }
 
-// A checkpoint payload of `agent` without the fields versions 4 to 6 added: the 24 + kVersion5Bytes +
-// kVersion6CheckpointBytes bytes after the ego's lane-change mode (PID smoothing, phase input; longitudinal shield,
-// lag; the lane-change head's loss) and, after the PID state,
+// A checkpoint payload of `agent` without the fields versions 4 to 7 added: the 24 + kVersion5Bytes +
+// kVersion6CheckpointBytes + kVersion7CheckpointBytes bytes after the ego's lane-change mode (PID smoothing, phase
+// input; longitudinal shield, lag; the lane-change head's loss; the smoothness weight) and, after the PID state,
 // p_ema and the D history, which the Jc window, the counters, the RNGs and the buffer (if saved with it) follow.
 std::string without_version4_fields(const std::string& payload, const PasacAgent& agent, bool with_buffer) {
   const std::size_t config_at = mode_offset(agent.config()) + 4;
@@ -322,25 +324,34 @@ std::string without_version4_fields(const std::string& payload, const PasacAgent
   if (with_buffer) tail += 8 + 8 + 8 + static_cast<std::size_t>(buffer.size() * (buffer.stride() * 4 + 4));
   const std::size_t pid_fields = 8 + 4 + 8 * agent.pid().state().d_history.size();
   const std::size_t pid_at = payload.size() - tail - pid_fields;
-  const std::size_t config_fields = 24 + kVersion5Bytes + kVersion6CheckpointBytes;
+  const std::size_t config_fields = 24 + kVersion5Bytes + kVersion6CheckpointBytes + kVersion7CheckpointBytes;
   return payload.substr(0, config_at) + payload.substr(config_at + config_fields, pid_at - config_at - config_fields) +
          payload.substr(pid_at + pid_fields);
 }
 
-// A checkpoint payload of `agent` without the fields version 6 added (after the version-5 config fields).
+// A checkpoint payload of `agent` without the field version 7 added (after the version-6 config fields).
+std::string without_version7_fields(const std::string& payload, const PasacAgent& agent) {
+  const std::size_t at = mode_offset(agent.config()) + 4 + 24 + kVersion5Bytes + kVersion6CheckpointBytes;
+  double weight = -1.0;
+  std::memcpy(&weight, payload.data() + at, 8);
+  EXPECT_EQ(weight, agent.config().action_smoothness_weight) << "the version-7 config field is not where expected";
+  return payload.substr(0, at) + payload.substr(at + kVersion7CheckpointBytes);
+}
+
+// A checkpoint payload of `agent` without the fields versions 6 and 7 added (after the version-5 config fields).
 std::string without_version6_fields(const std::string& payload, const PasacAgent& agent) {
   const std::size_t at = mode_offset(agent.config()) + 4 + 24 + kVersion5Bytes;
   std::uint32_t code = 99;
   std::memcpy(&code, payload.data() + at, 4);
   EXPECT_EQ(code, static_cast<std::uint32_t>(agent.config().lane_change_head_loss))
       << "the version-6 config field is not where expected";
-  return payload.substr(0, at) + payload.substr(at + kVersion6CheckpointBytes);
+  return payload.substr(0, at) + payload.substr(at + kVersion6CheckpointBytes + kVersion7CheckpointBytes);
 }
 
-// A checkpoint payload of `agent` without the fields versions 5 and 6 added (after the version-4 config fields).
+// A checkpoint payload of `agent` without the fields versions 5 to 7 added (after the version-4 config fields).
 std::string without_version5_fields(const std::string& payload, const PasacAgent& agent) {
   const std::size_t at = mode_offset(agent.config()) + 4 + 24;
-  return payload.substr(0, at) + payload.substr(at + kVersion5Bytes + kVersion6CheckpointBytes);
+  return payload.substr(0, at) + payload.substr(at + kVersion5Bytes + kVersion6CheckpointBytes + kVersion7CheckpointBytes);
 }
 
 TEST(Policy, KeepsTheLongitudinalShieldAndTheLagAndReadsVersion4Files) {
@@ -505,6 +516,47 @@ TEST(Checkpoint, KeepsTheLaneChangeHeadLossAndReadsVersion5FilesAsReverseKl) {
   }
   std::filesystem::remove(ck);
   std::filesystem::remove(ck5);
+}
+
+TEST(Checkpoint, KeepsTheSmoothnessWeightAndReadsVersion6FilesWithoutIt) {
+  // A PASAC run mid-way with the smoothness term: the checkpoint keeps its weight and resumes bit for bit; its
+  // version-6 form (without the field) loads with no term (the paper) and the same state otherwise.
+  PasacConfig config = tiny_agent_config(Algorithm::kPasac);
+  config.action_smoothness_weight = 0.5;
+  PasacAgent agent(config, test::state_low(), test::state_high());
+  Rng data(4);
+  feed(agent, 40, data);
+  for (int i = 0; i < 4; ++i) agent.update();
+  const std::string ck = temp_path("smooth.ckpt"), ck6 = temp_path("smooth_v6.ckpt");
+  agent.save_checkpoint(ck, true);
+  const auto loaded = PasacAgent::load_checkpoint(ck);
+  EXPECT_EQ(loaded->config().action_smoothness_weight, 0.5);
+  expect_same_state(agent, *loaded);
+  const UpdateMetrics a = agent.update(), b = loaded->update();
+  EXPECT_EQ(a.actor.actor_loss, b.actor.actor_loss);
+  EXPECT_GT(a.actor.smoothness_loss, 0.0);
+  EXPECT_TRUE(agent.learner().actor.params() == loaded->learner().actor.params());
+  write_container_atomic(ck6, "LCPASACK", 6, without_version7_fields(read_bytes(ck).substr(kContainerHeader), agent));
+  const auto old = PasacAgent::load_checkpoint(ck6);
+  EXPECT_EQ(old->config().action_smoothness_weight, 0.0);
+  // A negative or non-finite weight is refused, in a config and in a checkpoint, naming the field.
+  PasacConfig bad = config;
+  bad.action_smoothness_weight = -0.1;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad.action_smoothness_weight = std::nan("");
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  std::string payload = read_bytes(ck).substr(kContainerHeader);
+  const double negative = -1.0;
+  std::memcpy(payload.data() + mode_offset(config) + 4 + 24 + kVersion5Bytes + kVersion6CheckpointBytes, &negative, 8);
+  write_container_atomic(ck6, "LCPASACK", 7, payload);
+  try {
+    PasacAgent::load_checkpoint(ck6);
+    ADD_FAILURE() << "loaded a checkpoint with a negative smoothness weight";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("action_smoothness_weight"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(ck);
+  std::filesystem::remove(ck6);
 }
 
 TEST(Checkpoint, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {

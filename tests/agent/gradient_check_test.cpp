@@ -239,6 +239,87 @@ TEST_P(GradientCheck, ASaturatedHeadTheCriticsDisagreeWithMovesOnlyWithTheForwar
   EXPECT_NEAR(F->actor_grad(bias), -scale, 0.02 * scale) << "forward KL";
 }
 
+// A learner with the fixture's networks and this config (same shapes).
+std::unique_ptr<Learner> copy_with(const PasacConfig& c, const Learner& from) {
+  Rng init(1);
+  auto to = std::make_unique<Learner>(c, init);
+  to->actor.params() = from.actor.params();
+  to->q1.params() = from.q1.params();
+  to->q2.params() = from.q2.params();
+  to->qc.params() = from.qc.params();
+  return to;
+}
+
+// The deterministic command k tanh(mu) (without b) of the actor at every column of x, (1 x batch).
+nn::RowArray<double> deterministic_accel(const Learner& L, const nn::Matrix<double>& x) {
+  nn::Matrix<double> in = x;
+  if (!L.config().actor_sees_accel) in.row(kAccelStateRow).setZero();
+  nn::MlpWorkspace<double> ws;
+  ws.resize(L.actor.sizes(), static_cast<int>(x.cols()));
+  L.actor.forward(in, ws);
+  return L.config().accel_scale * ws.output().row(0).array().tanh();
+}
+
+TEST_P(GradientCheck, SmoothnessTermIsWTimesTheMeanSquaredCommandChangeAndItsGradientMatches) {
+  // The term w mean (a(s) - a(s'))^2 (terminal s' counting 0), checked against the commands computed here, and the
+  // whole actor loss against central differences, with the actor seeing a_ego and blind to it.
+  for (const bool sees_accel : {true, false}) {
+    SCOPED_TRACE(sees_accel ? "actor sees a_ego" : "actor blind to a_ego");
+    PasacConfig c = config;
+    c.actor_sees_accel = sees_accel;
+    c.action_smoothness_weight = 0.3;
+    auto S = copy_with(c, *learner);
+    c.action_smoothness_weight = 0.0;
+    auto plain = copy_with(c, *learner);
+    const ActorStats with = S->compute_actor_grads(batch, noise, lambda);
+    const ActorStats without = plain->compute_actor_grads(batch, noise, lambda);
+    const nn::RowArray<double> a = deterministic_accel(*S, batch.state), a_next = deterministic_accel(*S, batch.next_state);
+    double sum = 0.0;
+    int live = 0;
+    for (int i = 0; i < batch.size(); ++i) {
+      if (batch.terminated(i) > 0.5) continue;
+      ++live;
+      sum += (a(i) - a_next(i)) * (a(i) - a_next(i));
+    }
+    ASSERT_GT(live, 0);
+    ASSERT_LT(live, batch.size()) << "the batch has no terminal transition";
+    EXPECT_NEAR(with.smoothness_loss, 0.3 * sum / batch.size(), 1e-12);
+    EXPECT_GT(with.smoothness_loss, 1e-6) << "a vacuous check: the commands at s and s' agree";
+    EXPECT_NEAR(with.actor_loss, without.actor_loss + with.smoothness_loss, 1e-12);
+    EXPECT_EQ(without.smoothness_loss, 0.0);
+    const nn::Vector<double> ga = S->actor_grad;
+    EXPECT_GT((ga - plain->actor_grad).norm(), 1e-6) << "the term adds no gradient";
+    auto loss = [&] { return S->compute_actor_grads(batch, noise, lambda).actor_loss; };
+    const int last = S->actor.num_layers() - 1;
+    for (int l = 0; l < last; ++l) {
+      const auto w = S->actor.weight_offset(l), end = S->actor.bias_offset(l) + S->actor.sizes()[l + 1];
+      expect_gradient_matches(S->actor.params(), ga, w, end, loss, "actor hidden layer " + std::to_string(l));
+    }
+    const auto mean_bias = S->actor.bias_offset(last);
+    expect_gradient_matches(S->actor.params(), ga, mean_bias, mean_bias + 1, loss, "mean head bias");
+    // Only the mean head's output carries the term: the other heads' biases get the plain gradient.
+    for (int row = 1; row < 4; ++row) EXPECT_EQ(ga(mean_bias + row), plain->actor_grad(mean_bias + row)) << "head row " << row;
+  }
+}
+
+TEST_P(GradientCheck, SmoothnessTermVanishesWhenEverySPrimeIsSOrTerminal) {
+  PasacConfig c = config;
+  c.action_smoothness_weight = 5.0;
+  auto S = copy_with(c, *learner);
+  c.action_smoothness_weight = 0.0;
+  auto plain = copy_with(c, *learner);
+  Batch<double> same = batch;
+  same.next_state = same.state;
+  EXPECT_EQ(S->compute_actor_grads(same, noise, lambda).smoothness_loss, 0.0);
+  plain->compute_actor_grads(same, noise, lambda);
+  EXPECT_LT((S->actor_grad - plain->actor_grad).norm(), 1e-12);
+  Batch<double> terminal = batch;
+  terminal.terminated.setOnes();
+  EXPECT_EQ(S->compute_actor_grads(terminal, noise, lambda).smoothness_loss, 0.0);
+  plain->compute_actor_grads(terminal, noise, lambda);
+  EXPECT_LT((S->actor_grad - plain->actor_grad).norm(), 1e-12);
+}
+
 INSTANTIATE_TEST_SUITE_P(Variants, GradientCheck,
                          ::testing::Values(Case{Algorithm::kPasacPidLag, true}, Case{Algorithm::kPasacPidLag, false},
                                            Case{Algorithm::kPasac, true},

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 
 #include "pasac_agent.hpp"
@@ -190,6 +191,48 @@ TEST(Learning, BothLaneChangeHeadLossesLearnToLeaveAHazardLane) {
     EXPECT_LT(score.missed_escapes, 0.1 * (score.escapes + score.missed_escapes)) << lane_change_head_loss_name(loss);
     EXPECT_GT(score.mean_return, 0.0) << lane_change_head_loss_name(loss);
   }
+}
+
+// A task whose best acceleration jumps with an input: the flag in state[0] flips with probability 0.2 per step and
+// the reward -|a - (flag ? 4 : -4)| / 4 wants +4 m/s^2 while it is set and -4 while it is not.
+struct FlagFollowTask {
+  bool flag = false;
+  std::array<double, 10> state() const { return {flag ? 1.0 : 0.0, 0, 0, 0, 0, 0, 0, 0, 0, 0}; }
+};
+
+// PASAC trained on FlagFollowTask for env_steps with this smoothness weight; returns the mean |a(s) - a(s')| of its
+// deterministic command over the flag's flips.
+double command_jump_at_flips(double smoothness_weight, int env_steps) {
+  PasacConfig config = task_config(Algorithm::kPasac);
+  config.action_smoothness_weight = smoothness_weight;
+  PasacAgent agent(config, task_low(), task_high());
+  FlagFollowTask task;
+  Rng rng(31);
+  for (int t = 0; t < env_steps; ++t) {
+    const auto s = task.state();
+    const HybridAction a = t < config.learning_starts ? agent.random_action(false) : agent.act(s, false, false);
+    Transition tr;
+    tr.state = s;
+    tr.accel_mps2 = a.accel_mps2;
+    tr.reward = -std::abs(a.accel_mps2 - (task.flag ? 4.0 : -4.0)) / 4.0;
+    if (rng.uniform01() < 0.2) task.flag = !task.flag;
+    tr.next_state = task.state();
+    agent.observe(tr);
+    if (t >= config.learning_starts) agent.update();
+  }
+  const FlagFollowTask on{true}, off{false};
+  const double up = agent.act(on.state(), false, true).accel_mps2, down = agent.act(off.state(), false, true).accel_mps2;
+  std::printf("smoothness weight %.1f: command %.2f with the flag, %.2f without\n", smoothness_weight, up, down);
+  return std::abs(up - down);
+}
+
+TEST(Learning, TheSmoothnessTermShrinksTheCommandsJumpWhereTheBestCommandJumps) {
+  // Without the term the policy follows the flag (the best commands are 8 m/s^2 apart); with w = 2 per (m/s^2)^2 a
+  // jump of d costs 2 d^2 per flip, so the commands at the two flag values come much closer.
+  const double plain = command_jump_at_flips(0.0, 5000);
+  const double smooth = command_jump_at_flips(2.0, 5000);
+  EXPECT_GT(plain, 5.0);
+  EXPECT_LT(smooth, 0.5 * plain);
 }
 
 }  // namespace
