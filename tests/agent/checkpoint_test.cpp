@@ -485,6 +485,16 @@ TEST(Checkpoint, ResumeWithSmoothedPidAndPhaseInputContinuesBitForBit) {
   std::filesystem::remove(path);
 }
 
+// Loading the checkpoint at path throws CheckpointError with a message containing needle.
+void expect_checkpoint_refused(const std::string& path, const std::string& needle) {
+  try {
+    PasacAgent::load_checkpoint(path);
+    ADD_FAILURE() << "loaded " << path << ", expected an error naming " << needle;
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
 TEST(Checkpoint, KeepsTheLaneChangeHeadLossAndReadsVersion5FilesAsReverseKl) {
   // A PIDLag run mid-way, with its buffer and the forward-KL head: the checkpoint keeps the loss; its version-5
   // form (without the field) loads with the paper's reverse KL and the same state otherwise.
@@ -508,12 +518,7 @@ TEST(Checkpoint, KeepsTheLaneChangeHeadLossAndReadsVersion5FilesAsReverseKl) {
   const std::size_t at = mode_offset(config) + 4 + 24 + kVersion5Bytes;
   bad[at] = 7;
   write_container_atomic(ck5, "LCPASACK", 6, bad);
-  try {
-    PasacAgent::load_checkpoint(ck5);
-    ADD_FAILURE() << "loaded a checkpoint with lane_change_head_loss code 7";
-  } catch (const CheckpointError& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown lane_change_head_loss code 7"), std::string::npos) << e.what();
-  }
+  expect_checkpoint_refused(ck5, "unknown lane_change_head_loss code 7");
   std::filesystem::remove(ck);
   std::filesystem::remove(ck5);
 }
@@ -549,12 +554,7 @@ TEST(Checkpoint, KeepsTheSmoothnessWeightAndReadsVersion6FilesWithoutIt) {
   const double negative = -1.0;
   std::memcpy(payload.data() + mode_offset(config) + 4 + 24 + kVersion5Bytes + kVersion6CheckpointBytes, &negative, 8);
   write_container_atomic(ck6, "LCPASACK", 7, payload);
-  try {
-    PasacAgent::load_checkpoint(ck6);
-    ADD_FAILURE() << "loaded a checkpoint with a negative smoothness weight";
-  } catch (const CheckpointError& e) {
-    EXPECT_NE(std::string(e.what()).find("action_smoothness_weight"), std::string::npos) << e.what();
-  }
+  expect_checkpoint_refused(ck6, "action_smoothness_weight");
   std::filesystem::remove(ck);
   std::filesystem::remove(ck6);
 }

@@ -143,10 +143,8 @@ TEST_P(GradientCheck, MaskedSamplesGiveNoLogitGradient) {
   EXPECT_NE(L.actor_grad(bias + 0), 0.0);
 }
 
-// A learner with the fixture's networks and the forward-KL lane-change head.
-std::unique_ptr<Learner> forward_kl_copy(const PasacConfig& config, const Learner& from) {
-  PasacConfig c = config;
-  c.lane_change_head_loss = LaneChangeHeadLoss::kForwardKl;
+// A learner with the fixture's networks and this config (same shapes).
+std::unique_ptr<Learner> copy_with(const PasacConfig& c, const Learner& from) {
   Rng init(1);
   auto to = std::make_unique<Learner>(c, init);
   to->actor.params() = from.actor.params();
@@ -154,6 +152,13 @@ std::unique_ptr<Learner> forward_kl_copy(const PasacConfig& config, const Learne
   to->q2.params() = from.q2.params();
   to->qc.params() = from.qc.params();
   return to;
+}
+
+// A learner with the fixture's networks and the forward-KL lane-change head.
+std::unique_ptr<Learner> forward_kl_copy(const PasacConfig& config, const Learner& from) {
+  PasacConfig c = config;
+  c.lane_change_head_loss = LaneChangeHeadLoss::kForwardKl;
+  return copy_with(c, from);
 }
 
 // The soft-greedy target q_change = softmax(v / alpha)_1, v_d = min_j Q_j(s, a_c)_d - lambda Qc_d, of sample i,
@@ -237,17 +242,6 @@ TEST_P(GradientCheck, ASaturatedHeadTheCriticsDisagreeWithMovesOnlyWithTheForwar
   const auto bias = L.actor.bias_offset(last) + 3;
   EXPECT_LT(std::abs(L.actor_grad(bias)), 1e-6 * scale) << "reverse KL";
   EXPECT_NEAR(F->actor_grad(bias), -scale, 0.02 * scale) << "forward KL";
-}
-
-// A learner with the fixture's networks and this config (same shapes).
-std::unique_ptr<Learner> copy_with(const PasacConfig& c, const Learner& from) {
-  Rng init(1);
-  auto to = std::make_unique<Learner>(c, init);
-  to->actor.params() = from.actor.params();
-  to->q1.params() = from.q1.params();
-  to->q2.params() = from.q2.params();
-  to->qc.params() = from.qc.params();
-  return to;
 }
 
 // The deterministic command k tanh(mu) (without b) of the actor at every column of x, (1 x batch).
