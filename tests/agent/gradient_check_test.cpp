@@ -246,11 +246,10 @@ TEST_P(GradientCheck, ASaturatedHeadTheCriticsDisagreeWithMovesOnlyWithTheForwar
 
 // The deterministic command k tanh(mu) (without b) of the actor at every column of x, (1 x batch).
 nn::RowArray<double> deterministic_accel(const Learner& L, const nn::Matrix<double>& x) {
-  nn::Matrix<double> in = x;
-  if (!L.config().actor_sees_accel) in.row(kAccelStateRow).setZero();
+  nn::Matrix<double> scratch;
   nn::MlpWorkspace<double> ws;
   ws.resize(L.actor.sizes(), static_cast<int>(x.cols()));
-  L.actor.forward(in, ws);
+  L.actor.forward(actor_input(x, L.heads(), scratch), ws);
   return L.config().accel_scale * ws.output().row(0).array().tanh();
 }
 
