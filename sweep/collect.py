@@ -2,7 +2,7 @@
 """Gathers a sweep's evaluations: a per-seed table, a per-controller summary with bootstrap intervals over
 seeds (beside the paper's numbers) and the training curves averaged over seeds.
 
-usage: /usr/bin/python3 sweep/collect.py SWEEP_DIR [--out DIR] [--controllers a,b,c] [--smooth 20]
+usage: /usr/bin/python3 sweep/collect.py SWEEP_DIR [--out DIR] [--controllers a,b,c] [--curves a,b] [--smooth 20]
                                           [--policies DIR] [--report-as RUN_ID=CONTROLLER ...]
 
 Reads SWEEP_DIR/runs/<run_id>/run.json ({"id", "label", "seed", "kind", ...}; seed null for SUMO's
@@ -15,6 +15,8 @@ Writes into DIR (default SWEEP_DIR/collected):
   summary.md            the summary as Markdown tables, one per density, with the paper's rows, and a
                         list of the runs left out
   training_curves.png   mean over seeds and min-max band of return, cost, lambda and collision rate
+  curves/<label>.png    with --curves (the sweep file's [sweep] curves): training_curves.png draws those
+                        labels, and every other label gets its own figure beside the first of them
   episodes/             the paper's figures 3, 5 and 7 per controller, from its runs' evaluation traces
                         (sweep/episode_figures.py); without --controllers, figures no run draws any
                         more are removed
@@ -472,11 +474,54 @@ def remove_stale_figures(episodes_dir, drawn):
     return removed
 
 
-def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_dir=None, report_as=None):
-    """Writes eval.csv, summary.csv, summary.md, training_curves.png and episodes/ into out_dir, and with
-    policies_dir the evaluated runs' policies; returns the paths written. controllers: names to plot (None:
-    all); the tables always hold every evaluated run. report_as: {run_id: controller} for runs reported under
-    another name than their label (the sweep file's report_as)."""
+def draw_curves(runs, out_dir, controllers, curves, smooth_episodes, plot_seed_curves):
+    """Draws training_curves.png into out_dir: `controllers` (None: all), or with `curves` (and no
+    controllers) the controllers listed there that have runs, and then every other controller in
+    curves/<controller>.png beside the first of them, removing the figures there that no controller draws
+    now. Returns (paths written, notes for summary.md)."""
+    png = os.path.join(out_dir, "training_curves.png")
+    labels = sorted({r.controller for r in runs if r.kind != "sumo_driver"})
+    main = [c for c in curves if c in labels] if curves and not controllers else controllers
+    plotted, missing = [], []
+    if main or not curves or controllers:
+        try:
+            plotted, missing = plot_seed_curves.plot_runs(runs, png, main, smooth_episodes)
+        except ValueError as e:
+            raise CollectError(str(e)) from None
+    written, missing = ([png] if plotted else []), dict(missing)
+    notes = [] if plotted else [f"training curves not drawn: no run of {', '.join(main or curves or labels)} "
+                                f"has a train/episodes.csv"]
+    if curves and not controllers:
+        folder = os.path.join(out_dir, "curves")
+        reference = main[:1]
+        drawn = set()
+        for label in [c for c in labels if c not in curves]:
+            path = os.path.join(folder, f"{label}.png")
+            title = f"{label} against {reference[0]}" if reference else label
+            plotted, more = plot_seed_curves.plot_runs(runs, path, reference + [label], smooth_episodes,
+                                                       title=f"Training of {title}, mean over seeds (band: min-max)")
+            missing.update(more)
+            if label in plotted:
+                written.append(path)
+                drawn.add(path)
+        if os.path.isdir(folder):
+            for name in sorted(os.listdir(folder)):
+                path = os.path.join(folder, name)
+                if name.endswith(".png") and path not in drawn:
+                    os.remove(path)
+                    print(f"collect: removed {path} (no controller draws it now)", file=sys.stderr)
+    notes += [f"`{run_id}`: no training curve ({reason})" for run_id, reason in missing.items()]
+    return written, notes
+
+
+def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_dir=None, report_as=None,
+            curves=None):
+    """Writes eval.csv, summary.csv, summary.md, training_curves.png (and with curves, curves/) and episodes/
+    into out_dir, and with policies_dir the evaluated runs' policies; returns the paths written. controllers:
+    names to plot (None: all); curves: the controllers drawn together in training_curves.png, every other one
+    beside the first of them in curves/<controller>.png (the sweep file's [sweep] curves; ignored with
+    controllers); the tables always hold every evaluated run. report_as: {run_id: controller} for runs
+    reported under another name than their label (the sweep file's report_as)."""
     rows, runs, skipped = gather(sweep_dir, report_as)
     labels = {r.controller for r in runs}
     unknown = [c for c in controllers or [] if c not in labels]
@@ -494,7 +539,6 @@ def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_d
     written.append(path)
 
     notes = []
-    png = os.path.join(out_dir, "training_curves.png")
     if HERE not in sys.path:
         sys.path.insert(0, HERE)
     try:
@@ -505,15 +549,9 @@ def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_d
         plot_seed_curves = None
         notes.append(f"training curves not drawn: {e}")
     if plot_seed_curves is not None:
-        try:
-            plotted, missing = plot_seed_curves.plot_runs(runs, png, controllers, smooth_episodes)
-        except ValueError as e:
-            raise CollectError(str(e)) from None
-        notes += [f"`{run_id}`: no training curve ({reason})" for run_id, reason in missing]
-        if plotted:
-            written.append(png)
-        else:
-            notes.append("training curves not drawn: no run has a train/episodes.csv")
+        figures, more = draw_curves(runs, out_dir, controllers, curves, smooth_episodes, plot_seed_curves)
+        written += figures
+        notes += more
     evaluated = evaluated_runs(runs, skipped)
     if plot_seed_curves is not None:
         import episode_figures
@@ -546,6 +584,8 @@ def main(argv=None):
     p.add_argument("sweep_dir", help="the sweep folder (holds runs/<run_id>/)")
     p.add_argument("--out", help="output folder (default SWEEP_DIR/collected)")
     p.add_argument("--controllers", help="comma-separated labels to plot (default: all)")
+    p.add_argument("--curves", help="comma-separated labels drawn together in training_curves.png; every other "
+                                    "one in curves/<label>.png beside the first (default: all in one figure)")
     p.add_argument("--smooth", type=int, default=20, help="moving-average window of the curves, in episodes")
     p.add_argument("--policies", help="copy each evaluated run's policy here as <controller>_s<seed>.lcp")
     p.add_argument("--report-as", action="append", default=[], metavar="RUN_ID=CONTROLLER",
@@ -560,9 +600,10 @@ def main(argv=None):
             p.error(f"--report-as {item!r}: expected RUN_ID=CONTROLLER (no ',' or '|' in the name)")
         report_as[run_id] = name
     controllers = [c for c in a.controllers.split(",") if c] if a.controllers else None
+    curves = [c for c in a.curves.split(",") if c] if a.curves else None
     try:
         written = collect(a.sweep_dir, a.out or os.path.join(a.sweep_dir, "collected"), controllers, a.smooth,
-                          a.policies, report_as)
+                          a.policies, report_as, curves)
     except CollectError as e:
         print(f"collect: error: {e}", file=sys.stderr)
         return 1

@@ -146,10 +146,11 @@ def plot_groups(groups, out_png, title="Training, mean over seeds (band: min-max
     os.replace(tmp, out_png)
 
 
-def plot_runs(runs, out_png, controllers=None, smooth_episodes=20):
+def plot_runs(runs, out_png, controllers=None, smooth_episodes=20, title=None):
     """Plots the runs (collect.Run) grouped by label, only `controllers` if given (in that order), into
-    out_png. Returns (labels plotted, [(run_id, reason)] of runs without curves); writes nothing when no
-    run has curves. Raises ValueError for a label in `controllers` that no run has."""
+    out_png (title: the figure's, default "Training, mean over seeds ..."). Returns (labels plotted,
+    [(run_id, reason)] of runs without curves); writes nothing when no run has curves. Raises ValueError
+    for a label in `controllers` that no run has."""
     labels = sorted({r.controller for r in runs})
     if controllers:
         unknown = [c for c in controllers if c not in labels]
@@ -172,7 +173,7 @@ def plot_runs(runs, out_png, controllers=None, smooth_episodes=20):
             unfinished[run.controller] = unfinished.get(run.controller, 0) + 1
     groups = {label: groups[label] for label in labels if label in groups}
     if groups:
-        plot_groups(groups, out_png, unfinished=unfinished)
+        plot_groups(groups, out_png, unfinished=unfinished, **({"title": title} if title else {}))
     return list(groups), missing
 
 

@@ -135,7 +135,8 @@ def main(argv=None):
             import collect
             out = args.out or os.path.join(sweep.out_dir, "collected")
             report_as = {r.id: r.report_as for r in sweep.runs if r.report_as}
-            written = collect.collect(sweep.out_dir, out, policies_dir=args.policies, report_as=report_as)
+            written = collect.collect(sweep.out_dir, out, policies_dir=args.policies, report_as=report_as,
+                                      curves=list(sweep.curves) or None)
             for path in written:
                 print(path)
             return 0

@@ -57,6 +57,7 @@ class Sweep:
     eval_sets: tuple        # agent eval --set overrides
     slurm: dict             # [slurm] defaults: partition, time, cpus_per_task, mem, max_parallel, extra
     runs: tuple             # Run, in file order (SUMO's driver first when evaluated)
+    curves: tuple = ()      # controllers drawn together in collect's training_curves.png (): all of them
 
     def run(self, run_id):
         """The run with this id; SweepFileError naming the known ids otherwise."""
@@ -197,6 +198,9 @@ def load(path):
     eval_t = _take(doc, "eval", dict, {}, path, "top level")
     slurm_t = _take(doc, "slurm", dict, {}, path, "top level")
 
+    unknown = set(sweep_t) - {"name", "out", "curves"}
+    if unknown:
+        raise _err(path, "sweep", f"unknown key(s) {sorted(unknown)} (known: name, out, curves)")
     name = _take(sweep_t, "name", str, os.path.splitext(os.path.basename(path))[0], path, "sweep")
     if not LABEL_RE.match(name):
         raise _err(path, "sweep.name", f"'{name}' must be letters, digits, '_', '.' or '-'")
@@ -244,5 +248,14 @@ def load(path):
             raise _err(path, "runs", f"runs '{reported[key].id}' and '{r.id}' would both be reported as "
                                      f"{r.controller} seed {r.seed}: give one of them another label or report_as")
         reported[key] = r
+    curves = _take(sweep_t, "curves", list, [], path, "sweep")
+    if not all(isinstance(c, str) for c in curves):
+        raise _err(path, "sweep.curves", f"expected a list of controller names, got {curves!r}")
+    controllers = sorted({r.controller for r in runs if r.kind == "policy"})
+    for c in curves:
+        if c not in controllers:
+            raise _err(path, "sweep.curves", f"'{c}' is no entry's label or report_as (controllers: {', '.join(controllers)})")
+    if len(set(curves)) != len(curves):
+        raise _err(path, "sweep.curves", f"a controller is listed twice in {list(curves)}")
     return Sweep(path, name, out_dir, train_bridges, eval_bridges, tuple(float(d) for d in densities), episodes,
-                 eval_sets, slurm, tuple(runs))
+                 eval_sets, slurm, tuple(runs), tuple(curves))

@@ -440,6 +440,48 @@ class CurvesTest(TempDirTest):
         self.assertEqual(seen, {"a_pasac": "a_pasac (3 seeds, 1 still running)",
                                 "b_pidlag": "b_pidlag (3 seeds, 1 still running)"})
 
+    def test_curves_draw_the_listed_controllers_together_and_each_other_beside_the_first(self):
+        self.standard_sweep()
+        for seed in (1, 2):
+            write_run(self.sweep, f"c_variant_s{seed}", "c_variant", seed, {15: metric_values(random.Random(seed))},
+                      train_shape=lambda s: -100.0 + s / 100)
+        out = os.path.join(self.tmp, "out")
+        os.makedirs(os.path.join(out, "curves"))
+        stale = os.path.join(out, "curves", "renamed_away.png")
+        with open(stale, "wb") as f:
+            f.write(b"old figure")
+        seen = {}
+        original = plot_seed_curves.plot_groups
+        plot_seed_curves.plot_groups = lambda groups, out_png, **kw: seen.update(
+            {os.path.relpath(out_png, out): (list(groups), kw.get("title", ""))})
+        self.addCleanup(setattr, plot_seed_curves, "plot_groups", original)
+        # a listed controller without runs yet (not_yet) is passed over
+        written, err = quiet_collect(self.sweep, out, curves=["b_pidlag", "not_yet"])
+        self.assertEqual(seen["training_curves.png"][0], ["b_pidlag"])
+        self.assertEqual(seen[os.path.join("curves", "a_pasac.png")],
+                         (["b_pidlag", "a_pasac"], "Training of a_pasac against b_pidlag, mean over seeds (band: min-max)"))
+        self.assertEqual(seen[os.path.join("curves", "c_variant.png")][0], ["b_pidlag", "c_variant"])
+        self.assertEqual(len(seen), 3)  # no figure of b_pidlag alone, none of SUMO's driver
+        for name in ("training_curves.png", "curves/a_pasac.png", "curves/c_variant.png"):
+            self.assertIn(os.path.join(out, name), written)
+        self.assertFalse(os.path.exists(stale))
+        self.assertIn("renamed_away.png (no controller draws it now)", err)
+        # with controllers (the command line's subset) curves are ignored: one figure, nothing in curves/
+        seen.clear()
+        quiet_collect(self.sweep, out, controllers=["a_pasac"], curves=["b_pidlag"])
+        self.assertEqual(list(seen), ["training_curves.png"])
+        self.assertEqual(seen["training_curves.png"][0], ["a_pasac"])
+
+    def test_curves_with_none_of_their_controllers_trained_draw_the_others_alone(self):
+        self.standard_sweep()
+        out = os.path.join(self.tmp, "out")
+        written, _ = quiet_collect(self.sweep, out, curves=["not_yet"])
+        self.assertNotIn(os.path.join(out, "training_curves.png"), written)
+        self.assertIn(os.path.join(out, "curves", "a_pasac.png"), written)
+        self.assertGreater(os.path.getsize(os.path.join(out, "curves", "b_pidlag.png")), 20_000)
+        self.assertIn("training curves not drawn: no run of not_yet has a train/episodes.csv",
+                      read_text(os.path.join(out, "summary.md")))
+
     def test_runs_without_train_folder_are_reported(self):
         self.standard_sweep()
         shutil.rmtree(os.path.join(self.sweep, "runs", "a_pasac_s2", "train"))

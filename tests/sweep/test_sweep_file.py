@@ -108,6 +108,35 @@ class ReportAsTest(SweepDirTest):
         self.assert_refused(self.entry("a", seeds=[1, 1]), "a seed is listed twice")
 
 
+class CurvesKeyTest(SweepDirTest):
+    def sweep_with(self, sweep_lines, runs_text):
+        """A sweep file whose [sweep] table has these extra lines."""
+        path = os.path.join(self.tmp, "c.toml")
+        self.write(path, f'[sweep]\nname = "t"\nout = "{self.tmp}/out"\n{sweep_lines}\n[eval]\nsumo_driver = false\n'
+                   + runs_text)
+        return sweep_file.load(path)
+
+    def test_curves_name_controllers_by_label_or_report_as(self):
+        runs = self.entry("rec", seeds=[2]) + self.entry("pilot", report_as="rec") + self.entry("abl")
+        self.assertEqual(self.sweep_with('curves = ["abl", "rec"]', runs).curves, ("abl", "rec"))
+        self.assertEqual(self.sweep(runs).curves, ())
+
+    def test_bad_curves_and_unknown_sweep_keys_are_named(self):
+        runs = self.entry("rec") + self.entry("pilot", report_as="rec2")
+        for lines, fragments in (
+                ('curves = ["pilot"]', ("sweep.curves", "'pilot' is no entry's label or report_as",
+                                        "controllers: rec, rec2")),
+                ('curves = ["rec", "rec"]', ("sweep.curves", "listed twice")),
+                ('curves = [1]', ("sweep.curves", "expected a list of controller names")),
+                ('curves = "rec"', ("sweep.curves",)),
+                ('colour = 1', ("sweep", "unknown key(s) ['colour']", "known: name, out, curves"))):
+            with self.subTest(lines=lines):
+                with self.assertRaises(sweep_file.SweepFileError) as e:
+                    self.sweep_with(lines, runs)
+                for fragment in fragments:
+                    self.assertIn(fragment, str(e.exception))
+
+
 class ConfigDriftTest(SweepDirTest):
     """A run folder whose train/config.toml was written by `agent print-config` for the entry as it was."""
 
