@@ -101,15 +101,18 @@ def symlog_axis(ax, linear_range, step, linear_share):
     ax.set_ylim(low, high)
 
 
-def legend_text(label, seeds, unfinished=0):
-    """The legend entry of a label: its seed count and how many of its runs still train or evaluate."""
+def legend_text(label, seeds, unfinished=0, left_out=0):
+    """The legend entry of a label: its seed count, how many of the drawn runs still train or evaluate,
+    and how many such runs were left out because finished seeds of the label are drawn."""
     text = f"{label} ({len(seeds)} seed{'s' * (len(seeds) > 1)}"
+    if left_out:
+        return text + f"; {left_out} more still running, not drawn)"
     return text + (f", {unfinished} still running)" if unfinished else ")")
 
 
-def plot_groups(groups, out_png, title="Training, mean over seeds (band: min-max)", unfinished=None):
-    """Draws {label: [seed curves]} into out_png, one colour per label in every panel; unfinished:
-    {label: number of its seeds whose run is not finished}, named in the legend."""
+def plot_groups(groups, out_png, title="Training, mean over seeds (band: min-max)", legends=None):
+    """Draws {label: [seed curves]} into out_png, one colour per label in every panel; legends: {label:
+    legend entry} (default: legend_text of its seeds)."""
     fig, axes = plt.subplots(2, 2, figsize=(13, 8.5), sharex=True)
     panel_axes = dict(zip([k for k, _ in PANELS], axes.flat))
     for index, (label, seeds) in enumerate(groups.items()):
@@ -120,7 +123,7 @@ def plot_groups(groups, out_png, title="Training, mean over seeds (band: min-max
                 continue
             grid, mean, low, high = curve
             ax = panel_axes[key]
-            ax.plot(grid, mean, color=color, lw=1.4, label=legend_text(label, seeds, (unfinished or {}).get(label, 0)))
+            ax.plot(grid, mean, color=color, lw=1.4, label=(legends or {}).get(label) or legend_text(label, seeds))
             ax.fill_between(grid, low, high, color=color, alpha=0.18, lw=0)
     for key, ylabel in PANELS:
         ax = panel_axes[key]
@@ -148,16 +151,18 @@ def plot_groups(groups, out_png, title="Training, mean over seeds (band: min-max
 
 def plot_runs(runs, out_png, controllers=None, smooth_episodes=20, title=None):
     """Plots the runs (collect.Run) grouped by label, only `controllers` if given (in that order), into
-    out_png (title: the figure's, default "Training, mean over seeds ..."). Returns (labels plotted,
-    [(run_id, reason)] of runs without curves); writes nothing when no run has curves. Raises ValueError
-    for a label in `controllers` that no run has."""
+    out_png (title: the figure's, default "Training, mean over seeds ..."). A label with finished runs is
+    drawn from those alone (a run still training would cut the common grid short), one with none from its
+    runs as far as they got; the legend counts both. Returns (labels plotted, [(run_id, reason)] of runs
+    without curves); writes nothing when no run has curves. Raises ValueError for a label in `controllers`
+    that no run has."""
     labels = sorted({r.controller for r in runs})
     if controllers:
         unknown = [c for c in controllers if c not in labels]
         if unknown:
             raise ValueError(f"--controllers: no run has label {', '.join(unknown)} (labels: {', '.join(labels)})")
         labels = list(dict.fromkeys(controllers))
-    groups, missing, unfinished = {}, [], {}
+    finished, running, missing = {}, {}, []  # label -> [seed curves]
     for run in sorted(runs, key=lambda r: (r.controller, r.seed is not None, r.seed or 0)):
         if run.controller not in labels or run.kind == "sumo_driver":
             continue
@@ -165,15 +170,19 @@ def plot_runs(runs, out_png, controllers=None, smooth_episodes=20, title=None):
             missing.append((run.run_id, "no train/episodes.csv"))
             continue
         try:
-            groups.setdefault(run.controller, []).append(seed_curves(run.train_dir(), smooth_episodes))
+            curves = seed_curves(run.train_dir(), smooth_episodes)
         except (OSError, ValueError) as e:  # named relative to the run folder: the report lies beside it
             missing.append((run.run_id, str(e).replace(run.path + os.sep, "")))
             continue
-        if run.unfinished():
-            unfinished[run.controller] = unfinished.get(run.controller, 0) + 1
-    groups = {label: groups[label] for label in labels if label in groups}
+        (running if run.unfinished() else finished).setdefault(run.controller, []).append(curves)
+    groups, legends = {}, {}
+    for label in labels:
+        done, going = finished.get(label, []), running.get(label, [])
+        if done or going:
+            groups[label] = done or going
+            legends[label] = legend_text(label, groups[label], 0 if done else len(going), len(going) if done else 0)
     if groups:
-        plot_groups(groups, out_png, unfinished=unfinished, **({"title": title} if title else {}))
+        plot_groups(groups, out_png, legends=legends, **({"title": title} if title else {}))
     return list(groups), missing
 
 

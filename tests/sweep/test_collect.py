@@ -423,22 +423,32 @@ class CurvesTest(TempDirTest):
         self.assertIn("(train/episodes.csv: episode row 5: bad or missing column", md)
         self.assertNotIn("`a_pasac_s1`: no training curve", md)
 
-    def test_legend_counts_the_seeds_still_training(self):
+    def test_finished_seeds_are_drawn_alone_and_the_legend_counts_the_running_ones(self):
         self.standard_sweep()
-        for run_id, state in (("a_pasac_s1", "training"), ("a_pasac_s2", "done"), ("b_pidlag_s2", "evaluating")):
+        for seed in (1, 2):
+            write_run(self.sweep, f"c_new_s{seed}", "c_new", seed, train_shape=lambda s: -50.0)
+        for run_id, state in (("a_pasac_s1", "training"), ("a_pasac_s2", "done"), ("b_pidlag_s2", "evaluating"),
+                              ("c_new_s1", "training"), ("c_new_s2", "training")):
             with open(os.path.join(self.sweep, "runs", run_id, "state.json"), "w") as f:
                 json.dump({"state": state}, f)
+        # a_pasac_s1 stopped early: drawn, it would cut a_pasac's grid at its last episode
+        path = os.path.join(self.sweep, "runs", "a_pasac_s1", "train", "episodes.csv")
+        with open(path) as f:
+            lines = f.readlines()
+        with open(path, "w") as f:
+            f.writelines(lines[:11])
         seen = {}
         original = plot_seed_curves.plot_groups
         plot_seed_curves.plot_groups = lambda groups, out_png, **kw: seen.update(
-            {label: plot_seed_curves.legend_text(label, seeds, kw["unfinished"].get(label, 0))
+            {label: (kw["legends"][label], plot_seed_curves.on_grid(seeds, "return")[0][-1])
              for label, seeds in groups.items()})
         self.addCleanup(setattr, plot_seed_curves, "plot_groups", original)
         runs, _ = collect.read_runs(self.sweep)
         plot_seed_curves.plot_runs(runs, os.path.join(self.tmp, "c.png"))
         # a run without state.json (a_pasac_s10) counts as finished, one still evaluating as running
-        self.assertEqual(seen, {"a_pasac": "a_pasac (3 seeds, 1 still running)",
-                                "b_pidlag": "b_pidlag (3 seeds, 1 still running)"})
+        self.assertEqual(seen, {"a_pasac": ("a_pasac (2 seeds; 1 more still running, not drawn)", 6000),
+                                "b_pidlag": ("b_pidlag (2 seeds; 1 more still running, not drawn)", 6000),
+                                "c_new": ("c_new (2 seeds, 2 still running)", 6000)})
 
     def test_curves_draw_the_listed_controllers_together_and_each_other_beside_the_first(self):
         self.standard_sweep()
