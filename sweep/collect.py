@@ -462,12 +462,12 @@ def stale_policy_copies(runs, policies_dir):
     return stale
 
 
-def remove_stale_figures(episodes_dir, drawn):
-    """Deletes the .png files of episodes_dir that this collect did not draw (a controller renamed or gone, an
-    episode kind its runs no longer have); returns their paths."""
+def remove_stale_figures(folder, drawn):
+    """Deletes the .png files of folder (episodes/, curves/) that this collect did not draw (a controller renamed
+    or gone, an episode kind its runs no longer have); returns their paths."""
     removed = []
-    for name in sorted(os.listdir(episodes_dir)) if os.path.isdir(episodes_dir) else []:
-        path = os.path.join(episodes_dir, name)
+    for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
+        path = os.path.join(folder, name)
         if name.endswith(".png") and path not in drawn:
             os.remove(path)
             removed.append(path)
@@ -481,9 +481,10 @@ def draw_curves(runs, out_dir, controllers, curves, smooth_episodes, plot_seed_c
     now. Returns (paths written, notes for summary.md)."""
     png = os.path.join(out_dir, "training_curves.png")
     labels = sorted({r.controller for r in runs if r.kind != "sumo_driver"})
-    main = [c for c in curves if c in labels] if curves and not controllers else controllers
+    grouped = bool(curves) and not controllers  # curves/ drawn: the main figure holds the listed labels
+    main = [c for c in curves if c in labels] if grouped else controllers
     plotted, missing = [], []
-    if main or not curves or controllers:
+    if main or not grouped:  # a grouped sweep none of whose listed labels has runs yet draws no main figure
         try:
             plotted, missing = plot_seed_curves.plot_runs(runs, png, main, smooth_episodes)
         except ValueError as e:
@@ -491,10 +492,9 @@ def draw_curves(runs, out_dir, controllers, curves, smooth_episodes, plot_seed_c
     written, missing = ([png] if plotted else []), dict(missing)
     notes = [] if plotted else [f"training curves not drawn: no run of {', '.join(main or curves or labels)} "
                                 f"has a train/episodes.csv"]
-    if curves and not controllers:
+    if grouped:
         folder = os.path.join(out_dir, "curves")
         reference = main[:1]
-        drawn = set()
         for label in [c for c in labels if c not in curves]:
             path = os.path.join(folder, f"{label}.png")
             title = f"{label} against {reference[0]}" if reference else label
@@ -503,13 +503,8 @@ def draw_curves(runs, out_dir, controllers, curves, smooth_episodes, plot_seed_c
             missing.update(more)
             if label in plotted:
                 written.append(path)
-                drawn.add(path)
-        if os.path.isdir(folder):
-            for name in sorted(os.listdir(folder)):
-                path = os.path.join(folder, name)
-                if name.endswith(".png") and path not in drawn:
-                    os.remove(path)
-                    print(f"collect: removed {path} (no controller draws it now)", file=sys.stderr)
+        for path in remove_stale_figures(folder, set(written)):
+            print(f"collect: removed {path} (no controller draws it now)", file=sys.stderr)
     notes += [f"`{run_id}`: no training curve ({reason})" for run_id, reason in missing.items()]
     return written, notes
 
