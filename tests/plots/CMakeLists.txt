@@ -11,3 +11,5 @@ add_test(NAME plots_study_aims COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_
 set_tests_properties(plots_study_aims PROPERTIES LABELS "python" TIMEOUT 60)
 add_test(NAME plots_close_following COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_close_following.py)
 set_tests_properties(plots_close_following PROPERTIES LABELS "python" TIMEOUT 60)
+add_test(NAME plots_ablation_table COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_ablation_table.py)
+set_tests_properties(plots_ablation_table PROPERTIES LABELS "python" TIMEOUT 60)
