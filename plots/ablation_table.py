@@ -26,7 +26,7 @@ import argparse
 import os
 import sys
 
-from table_io import TableError, number, read_rows
+from table_io import TableError, emit, number, read_rows
 
 METRICS = (("avg_reward", "avg reward", 3), ("avg_speed", "avg speed (m/s)", 2), ("avg_jerk", "avg jerk (m/s^3)", 3))
 
@@ -146,12 +146,7 @@ def main(argv=None):
     except TableError as e:
         print(f"ablation_table: error: {e}", file=sys.stderr)
         return 2
-    sys.stdout.write(text)
-    if a.out:
-        tmp = a.out + ".tmp"
-        with open(tmp, "w") as f:
-            f.write(text)
-        os.replace(tmp, a.out)
+    emit(text, a.out)
     return 0
 
 

@@ -22,7 +22,7 @@ import argparse
 import os
 import sys
 
-from table_io import TableError, number, read_rows
+from table_io import TableError, emit, number, read_rows
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PAPER_RESULTS = os.path.join(os.path.dirname(HERE), "sweep", "paper_results.csv")  # the paper's table
@@ -160,12 +160,7 @@ def main(argv=None):
     except TableError as e:
         print(f"study_aims: error: {e}", file=sys.stderr)
         return 2
-    sys.stdout.write(text)
-    if a.out:
-        tmp = a.out + ".tmp"
-        with open(tmp, "w") as f:
-            f.write(text)
-        os.replace(tmp, a.out)
+    emit(text, a.out)
     return 0
 
 

@@ -6,6 +6,7 @@ Every error is a TableError whose message names the file, and the line and colum
 import csv
 import math
 import os
+import sys
 
 
 class TableError(ValueError):
@@ -37,3 +38,14 @@ def number(path, line, column, text):
     if not math.isfinite(value):
         raise TableError(f"{path}:{line}: {column} is {text!r}, not finite")
     return value
+
+
+def emit(text, out=None):
+    """Print a markdown report and, with out, also write it there (through a temporary file, so a reader never
+    sees half of it)."""
+    sys.stdout.write(text)
+    if out:
+        tmp = out + ".tmp"
+        with open(tmp, "w") as f:
+            f.write(text)
+        os.replace(tmp, out)
