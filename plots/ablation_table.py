@@ -26,7 +26,7 @@ import argparse
 import os
 import sys
 
-from table_io import TableError, emit, number, read_rows
+from table_io import TableError, collisions, density_key, emit, number, read_rows
 
 METRICS = (("avg_reward", "avg reward", 3), ("avg_speed", "avg speed (m/s)", 2), ("avg_jerk", "avg jerk (m/s^3)", 3))
 
@@ -36,13 +36,9 @@ def read_eval(path):
     needed = ["controller", "seed", "density", "episodes", "collision_rate"] + [m for m, _, _ in METRICS]
     table = {}
     for line, row in read_rows(path, needed):
-        episodes = number(path, line, "episodes", row["episodes"])
-        rate = number(path, line, "collision_rate", row["collision_rate"])
-        if not 0 <= rate <= 1:
-            raise TableError(f"{path}:{line}: collision_rate is {row['collision_rate']!r}, not in [0, 1]")
         values = {m: number(path, line, m, row[m]) for m, _, _ in METRICS}
-        values.update(collisions=round(rate * episodes), episodes=int(episodes))
-        density = format(number(path, line, "density", row["density"]), "g")
+        values["collisions"], values["episodes"] = collisions(path, line, row)
+        density = density_key(row["density"], path, line)
         seed = row["seed"].strip()
         by_seed = table.setdefault(row["controller"], {}).setdefault(density, {})
         if seed in by_seed:

@@ -22,15 +22,10 @@ import argparse
 import os
 import sys
 
-from table_io import TableError, emit, number, read_rows
+from table_io import TableError, collisions, density_key, emit, number, read_rows
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PAPER_RESULTS = os.path.join(os.path.dirname(HERE), "sweep", "paper_results.csv")  # the paper's table
-
-
-def density_key(text, path, line):
-    """A density cell as canonical text (15.0 -> "15")."""
-    return format(number(path, line, "density", text), "g")
 
 
 def read_summary(path):
@@ -50,12 +45,8 @@ def read_seed_collisions(path, controller):
     for line, row in read_rows(path, ["controller", "seed", "density", "episodes", "collision_rate"]):
         if row["controller"] != controller:
             continue
-        episodes = number(path, line, "episodes", row["episodes"])
-        rate = number(path, line, "collision_rate", row["collision_rate"])
-        if not 0 <= rate <= 1:
-            raise TableError(f"{path}:{line}: collision_rate is {row['collision_rate']!r}, not in [0, 1]")
         found.setdefault(density_key(row["density"], path, line), []).append(
-            (row["seed"], round(rate * episodes), int(episodes)))
+            (row["seed"],) + collisions(path, line, row))
     return found
 
 
@@ -97,7 +88,7 @@ def aims(seeds_dir, controller, pasac, driver, paper_controller, paper_path=PAPE
     summary_path = os.path.join(seeds_dir, "summary.csv")
     eval_path = os.path.join(seeds_dir, "eval.csv")
     summary = read_summary(summary_path)
-    collisions = read_seed_collisions(eval_path, controller)
+    seed_collisions = read_seed_collisions(eval_path, controller)
     paper = read_paper(paper_path, paper_controller)
     densities = sorted(paper, key=float)
     header = ["aim", "density (veh/km)", controller, "against", "margin", "95 % interval on the aim's side", ""]
@@ -111,7 +102,7 @@ def aims(seeds_dir, controller, pasac, driver, paper_controller, paper_path=PAPE
 
     for d in densities:
         ours = cell(summary, controller, d, summary_path)
-        per_seed = collisions.get(d, [])
+        per_seed = seed_collisions.get(d, [])
         if not per_seed:
             raise TableError(f"{eval_path}: no rows of {controller} at {d} veh/km")
         hit = [f"seed {s}: {n}" for s, n, _ in per_seed if n > 0]

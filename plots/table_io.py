@@ -40,6 +40,20 @@ def number(path, line, column, text):
     return value
 
 
+def density_key(text, path, line):
+    """A density cell as canonical text (15.0 -> "15")."""
+    return format(number(path, line, "density", text), "g")
+
+
+def collisions(path, line, row):
+    """(collided episodes, episodes) of an eval.csv row, from its episodes and collision_rate in [0, 1]."""
+    episodes = number(path, line, "episodes", row["episodes"])
+    rate = number(path, line, "collision_rate", row["collision_rate"])
+    if not 0 <= rate <= 1:
+        raise TableError(f"{path}:{line}: collision_rate is {row['collision_rate']!r}, not in [0, 1]")
+    return round(rate * episodes), int(episodes)
+
+
 def emit(text, out=None):
     """Print a markdown report and, with out, also write it there (through a temporary file, so a reader never
     sees half of it)."""
