@@ -12,10 +12,12 @@ tmp="$(mktemp -d)"
 trap 'pkill -KILL -f -- "--run-name faults" 2>/dev/null || true; [ -n "${KEEP_TMP:-}" ] || rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 run="$tmp/runs/faults"
-# The budget must outlast the second outage: a reconnection takes about a second of wall time (supervisor
-# restart + the agent's retry wait), which is 1,000-2,000 steps on a fast machine with one bridge left.
-total=8000
-small=(--set connection.retry_initial_s=0.1 --set connection.retry_max_s=1
+# The budget must outlast the second outage by a wide margin whatever the machine's speed: a reconnection
+# takes 1-3 s of wall time (the supervisor's restart, the bridge's start, then the agent's next attempt, at
+# most retry_max_s later), and one bridge left steps up to about 4,000 times a second on a fast machine:
+# up to 12,000 steps, against the 20,000 the budget leaves after the second kill.
+total=24000
+small=(--set connection.retry_initial_s=0.1 --set connection.retry_max_s=0.2
        --set agent.learning_starts=300 --set agent.batch_size=32 --set agent.buffer_capacity=20000
        --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]"
        --set train.log_every_steps=100 --set train.checkpoint_every_steps=1000 --set env.time_limit_s=30)
