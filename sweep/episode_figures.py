@@ -102,6 +102,16 @@ def figure_source(path):
     return ""
 
 
+def no_episode_reason(label_runs, without):
+    """Why no run of a controller has an episode of a kind: none in the traces that are here, and which runs
+    have no traces to look in (a clone: traces are not committed)."""
+    if not without:
+        return "no such episode in its traces"
+    missing = f"no eval/traces in {', '.join(without)} (launch_scripts/eval.sh writes them again)"
+    traced = [r.run_id for r in label_runs if r.run_id not in without]
+    return f"no such episode in the traces of {', '.join(traced)}, and {missing}" if traced else missing
+
+
 def draw_all(runs, out_dir, controllers=None):
     """Draws every figure that the evaluated runs have an episode for; returns (written paths, kept paths, notes
     on the figures left out). A figure drawn from one of the controller's runs that has no traces here (a
@@ -127,7 +137,7 @@ def draw_all(runs, out_dir, controllers=None):
                 continue
             found = find_episode(label_runs, pick)
             if found is None:
-                notes.append(f"`{label}`: no figure of {title}: no such episode in its traces")
+                notes.append(f"`{label}`: no figure of {title}: {no_episode_reason(label_runs, without)}")
                 continue
             run, density, ep, steps = found
             seed = "SUMO's driver" if run.seed is None else f"seed {run.seed}"

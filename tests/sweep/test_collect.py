@@ -573,8 +573,11 @@ class EpisodeFiguresTest(TempDirTest):
             self.assertIn(os.path.join(episodes, name), written)
             self.assertGreater(os.path.getsize(os.path.join(episodes, name)), 20_000)
         md = read_text(os.path.join(self.tmp, "out", "summary.md"))
-        self.assertIn("`a_pasac`: no figure of a collision after a lane change", md)
-        self.assertIn("`b_pidlag`: no figure of a lane change", md)
+        # The reason names the runs looked in and those without traces to look in (a clone has none).
+        self.assertIn("`a_pasac`: no figure of a collision after a lane change: no such episode in the traces of "
+                      "a_pasac_s1, and no eval/traces in a_pasac_s2, a_pasac_s10", md)
+        self.assertIn("`b_pidlag`: no figure of a lane change: no eval/traces in b_pidlag_s1, b_pidlag_s10", md)
+        self.assertNotIn("`b_pidlag`: no figure of a lane change: no such episode", md)
 
     def test_a_clone_without_traces_keeps_the_figures_it_cannot_draw_again(self):
         self.standard_sweep()
