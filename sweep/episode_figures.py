@@ -102,12 +102,17 @@ def figure_source(path):
     return ""
 
 
+def no_traces(run_ids):
+    """The note for runs whose traces are not here (a clone: traces are not committed)."""
+    return f"no eval/traces in {', '.join(run_ids)} (launch_scripts/eval.sh writes them again)"
+
+
 def no_episode_reason(label_runs, without):
     """Why no run of a controller has an episode of a kind: none in the traces that are here, and which runs
-    have no traces to look in (a clone: traces are not committed)."""
+    have no traces to look in."""
     if not without:
         return "no such episode in its traces"
-    missing = f"no eval/traces in {', '.join(without)} (launch_scripts/eval.sh writes them again)"
+    missing = no_traces(without)
     traced = [r.run_id for r in label_runs if r.run_id not in without]
     return f"no such episode in the traces of {', '.join(traced)}, and {missing}" if traced else missing
 
@@ -132,8 +137,8 @@ def draw_all(runs, out_dir, controllers=None):
             source = figure_source(path)
             if without and (source == "" or source in without):
                 kept.append(path)
-                notes.append(f"`{label}`: the figure of {title} is kept, not drawn again: no eval/traces in "
-                             f"{source or ', '.join(without)} (launch_scripts/eval.sh writes them again)")
+                notes.append(f"`{label}`: the figure of {title} is kept, not drawn again: "
+                             f"{no_traces([source] if source else without)}")
                 continue
             found = find_episode(label_runs, pick)
             if found is None:
