@@ -2,8 +2,9 @@
 # Draws the paper's figures from our runs (PNG, with /usr/bin/python3 + matplotlib).
 # Usage:
 #   launch_scripts/plots.sh --eval results            episode plots from results/traces/ -> results/plots/
-#   launch_scripts/plots.sh --train LABEL=runs/NAME [--train LABEL=runs/NAME ...] [--out results/plots]
-#                                                     training curves -> <out>/training_curves.png
+#   launch_scripts/plots.sh --train LABEL=runs/NAME [--train LABEL=runs/NAME ...] [--out runs/plots]
+#                                                     training curves -> <out>/training_curves.png (default runs/plots:
+#                                                     results/plots holds the committed figures)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 py=/usr/bin/python3
@@ -15,13 +16,13 @@ while [ $# -gt 0 ]; do
     --eval) eval_dir="$2"; shift ;;
     --train) runs+=(--run "$2"); shift ;;
     --out) out="$2"; shift ;;
-    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,7p' "$0"; exit 0 ;;
     *) echo "plots.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
   shift
 done
 if [ ${#runs[@]} -gt 0 ]; then
-  out="${out:-$root/results/plots}"
+  out="${out:-$root/runs/plots}"
   "$py" "$root/plots/plot_training.py" "${runs[@]}" --out "$out/training_curves.png"
 fi
 if [ -n "$eval_dir" ]; then
