@@ -432,7 +432,12 @@ void throw_if_error_reply(const json& reply) {
   const std::string text = message != reply.end() && message->is_string() ? message->get<std::string>()
                                                                           : "bridge reported an error without message";
   if (code == reply.end() || !code->is_string()) bad_reply("error reply without a 'code' string: " + text);
-  throw EnvError(code->get<std::string>(), text);
+  const std::string name = code->get<std::string>();
+  // `connection` and `bad_reply` are the client's own findings (PROTOCOL.md): a bridge never sends them, so one
+  // that does breaks the protocol, and its connection is still open.
+  if (name == "connection" || name == "bad_reply")
+    bad_reply("error reply with the client-side code '" + name + "', which a bridge never sends: " + text);
+  throw EnvError(name, text);
 }
 
 }  // namespace lc

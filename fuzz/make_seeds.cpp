@@ -120,6 +120,11 @@ void client_reply_seeds(const fs::path& dir) {
   for (const char* code : {"busy", "not_reset", "sumo_error", "bad_request", "version_mismatch", "frame_too_large"})
     write(dir, std::string("error_") + code, "tf" + error_reply_text(code, std::string("bridge says ") + code));
   write(dir, "error_no_code", "tf" + std::string(R"({"status":"error","message":"m"})"));
+  // Regression: a bridge-sent error reply with the client's own code `connection` reached the caller as a
+  // connection loss while the socket stayed open; it must give bad_reply (the fuzzer's input, byte for byte).
+  write(dir, "regression_peer_connection_code",
+        "tf" + std::string(R"({"code":"connection","message":"bridge sa{s sumo_err$r","status":"error"})"));
+  write(dir, "regression_peer_bad_reply_code", "rf" + error_reply_text("bad_reply", "bridge says bad_reply"));
   write(dir, "status_other", "rf" + std::string(R"({"status":"maybe"})"));
   write(dir, "not_object", "hf[1,2,3]");
   write(dir, "oversized_header", "tr" + header(kMaxFramePayloadBytes + 1) + step_reply);

@@ -283,6 +283,21 @@ TEST(Codec, ErrorReplyRaisesItsCode) {
   EXPECT_EQ(code_of([] { throw_if_error_reply(json::object()); }), "bad_reply");
 }
 
+TEST(Codec, PeerSentClientSideCodesAreBadReplies) {
+  // `connection` and `bad_reply` are raised by clients only; from a bridge they are a protocol violation, so the
+  // caller must not take an open connection for a lost one.
+  for (const char* code : {"connection", "bad_reply"}) {
+    try {
+      throw_if_error_reply(error_reply(code, "bridge says so"));
+      FAIL() << "no throw for " << code;
+    } catch (const EnvError& e) {
+      EXPECT_EQ(e.code, "bad_reply") << code;
+      EXPECT_NE(std::string(e.what()).find(code), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bridge says so"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Codec, ParsePayloadRejectsNonObjectsAndGarbage) {
   EXPECT_EQ(code_of([] { parse_payload("{\"type\": "); }), "bad_json");
   EXPECT_EQ(code_of([] { parse_payload("[1,2]"); }), "bad_json");
