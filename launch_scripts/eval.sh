@@ -8,6 +8,8 @@
 #                          [agent eval args, e.g. --episodes 20 --densities 10,15,18] [-- sumo args...]
 #   --gui        one bridge over sumo-gui, its view following the ego; --gui-delay: sumo-gui's --delay (default 100, see train.sh)
 #   sumo args    hold for every episode (SUMO's command line and the bridge's load on every reset)
+#   --set eval.longitudinal_shield=policy|on|off   each policy's own longitudinal shield (default), also the config's
+#                for policies without one, or none at all (the learned actor alone); any agent eval --set works so
 # Without --policy it evaluates the committed policies in results/policies/ (pasac_pidlag_shield_rcoll_blind,
 # pasac_pidlag_shield, pasac_shield, pasac_pidlag, pasac: those present); --sumo-driver-only evaluates SUMO's driver alone.
 set -euo pipefail
@@ -35,7 +37,7 @@ while [ $# -gt 0 ]; do
     --gui-delay) lc_require_value "$@"; LC_GUI_DELAY_MS="$2"; shift ;;
     --sublane) bridge_args+=(--sublane) ;;
     --) shift; sumo_args=("$@"); break ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) eval_args+=("$1") ;;
   esac
   shift

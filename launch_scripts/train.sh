@@ -2,7 +2,7 @@
 # Trains PASAC-PIDLag (default) or PASAC with the paper's settings: starts SUMO + traci_bridge (one pair per
 # --bridges), runs `agent train`, stops everything on exit or Ctrl-C (the agent saves a checkpoint first).
 # Usage:
-#   launch_scripts/train.sh [--algorithm pasac_pidlag|pasac] [--config FILE] [--quick] [--shield] [--bridges 1]
+#   launch_scripts/train.sh [--algorithm pasac_pidlag|pasac|pasac_lag|pasac_penalty] [--config FILE] [--quick] [--shield] [--bridges 1]
 #                           [--gui] [--gui-delay 100] [--sublane] [agent train args...] [-- sumo args...]
 #   --config     the agent config file (default configs/<algorithm>.toml; its agent.algorithm decides)
 #   --gui        sumo-gui: its view follows the ego (orange while the TTC cost is 1, a cyan ring on a lane change)
@@ -51,7 +51,7 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
-case "$algorithm" in pasac|pasac_pidlag) ;; *) lc_die "--algorithm must be pasac or pasac_pidlag, got '$algorithm'" ;; esac
+case "$algorithm" in pasac|pasac_pidlag|pasac_lag|pasac_penalty) ;; *) lc_die "--algorithm must be pasac, pasac_pidlag, pasac_lag or pasac_penalty, got '$algorithm'" ;; esac
 [[ "$bridges" =~ ^[1-8]$ ]] || lc_die "--bridges must be 1..8, got '$bridges'"
 config="${config:-$lc_root/configs/$algorithm.toml}"
 [ -f "$config" ] || lc_die "--config $config: no such file"

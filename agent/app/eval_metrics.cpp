@@ -15,8 +15,11 @@ void EvalAccumulator::begin_episode(const StepResult& reset_result) {
   episode_collided_ = false;
 }
 
-void EvalAccumulator::add_step(const StepResult& r) {
+void EvalAccumulator::add_step(const StepResult& r, double constraint_cost, const app::StepInterventions& interventions) {
   ++steps_;
+  cost_sum_ += r.cost;
+  constraint_cost_sum_ += constraint_cost;
+  interventions_.add(interventions);
   reward_sum_ += r.reward;
   const double accel = r.accel_executed_mps2;
   accel_sum_mps2_ += accel;
@@ -41,6 +44,9 @@ void EvalAccumulator::merge(const EvalAccumulator& o) {
   accel_sum_mps2_ += o.accel_sum_mps2_;
   speed_sum_mps_ += o.speed_sum_mps_;
   jerk_sum_mps3_ += o.jerk_sum_mps3_;
+  cost_sum_ += o.cost_sum_;
+  constraint_cost_sum_ += o.constraint_cost_sum_;
+  interventions_.merge(o.interventions_);
 }
 
 EvalRow EvalAccumulator::row() const {
@@ -54,6 +60,13 @@ EvalRow EvalAccumulator::row() const {
   out.avg_speed_mps = speed_sum_mps_ / n;
   out.avg_jerk_mps3 = jerk_sum_mps3_ / n;
   out.collision_rate = episodes_ > 0 ? static_cast<double>(collided_episodes_) / static_cast<double>(episodes_) : 0.0;
+  const double episodes = episodes_ > 0 ? static_cast<double>(episodes_) : 1.0;
+  out.avg_cost = cost_sum_ / episodes;
+  out.avg_constraint_cost = constraint_cost_sum_ / episodes;
+  out.shield_capped_frac = interventions_.shield_capped_fraction();
+  out.shield_cut_mean_mps2 = interventions_.shield_cut_mean_mps2();
+  out.lane_changes_refused = interventions_.lane_changes_refused;
+  out.lane_changes_masked = interventions_.lane_changes_masked;
   return out;
 }
 

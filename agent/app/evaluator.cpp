@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -18,27 +19,32 @@
 
 #include "bridge_link.hpp"
 #include "env_client.hpp"
+#include "driving/driver.hpp"
+#include "driving/eval_shields.hpp"
+#include "driving/reset_params.hpp"
+#include "driving/training_cost.hpp"
 #include "eval_metrics.hpp"
-#include "decision_phase.hpp"
-#include "eval_shields.hpp"
-#include "lane_change_shield.hpp"
-#include "longitudinal_shield.hpp"
 #include "policy.hpp"
 #include "step_csv.hpp"
 #include "stop_signal.hpp"
 
 namespace lc::app {
 
-const std::vector<std::string> kEvalColumns = {"density",    "controller", "episodes", "avg_reward", "collision_rate",
-                                               "avg_accel",  "avg_speed",  "avg_jerk", "lane_changes"};
+const std::vector<std::string> kEvalColumns = {
+    "density",          "controller",           "episodes",  "avg_reward",         "collision_rate",
+    "avg_accel",        "avg_speed",            "avg_jerk",  "lane_changes",       "avg_cost",
+    "avg_constraint_cost", "cost_limit",        "shield_capped_frac", "shield_cut_mean_mps2",
+    "lane_changes_refused", "lane_changes_masked"};
 
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kEpisodeColumns = {"density", "controller", "episode", "seed", "steps", "return",
-                                                  "cost", "collided", "truncated", "lane_changes",
-                                                  "avg_speed_mps", "avg_jerk_mps3"};
+const std::vector<std::string> kEpisodeColumns = {
+    "density",         "controller",          "episode",          "seed",          "steps",
+    "return",          "cost",                "collided",         "truncated",     "lane_changes",
+    "avg_speed_mps",   "avg_jerk_mps3",       "constraint_cost",  "shield_capped_steps", "shield_cut_mean_mps2",
+    "lane_changes_refused", "lane_changes_masked"};
 
 // The paper's Table rows (docs/design_choices.md, Evaluation), for eval.md.
 struct PaperRow {
@@ -56,6 +62,18 @@ const PaperRow kPaperRows[] = {
 };
 
 std::string b01(bool x) { return x ? "1" : "0"; }
+
+// One row of eval.csv, kEvalColumns order.
+std::vector<std::string> eval_csv_row(const EvalRow& row) {
+  return {csv_number(row.density_veh_per_km),     row.controller,
+          std::to_string(row.episodes),           csv_number(row.avg_reward),
+          csv_number(row.collision_rate),         csv_number(row.avg_accel_mps2),
+          csv_number(row.avg_speed_mps),          csv_number(row.avg_jerk_mps3),
+          std::to_string(row.lane_changes),       csv_number(row.avg_cost),
+          csv_number(row.avg_constraint_cost),    csv_number(row.cost_limit),
+          csv_number(row.shield_capped_frac),     csv_number(row.shield_cut_mean_mps2),
+          std::to_string(row.lane_changes_refused), std::to_string(row.lane_changes_masked)};
+}
 
 // What one bridge thread produces for one (density, controller).
 struct ThreadResult {
@@ -78,17 +96,15 @@ class Evaluator {
       for (const auto& controller : options_.controllers) {
         if (stop_requested()) break;
         const EvalRow row = run_cell(density, controller);
-        table = merge_csv_rows(eval_csv, kEvalColumns,
-                               {{csv_number(row.density_veh_per_km), row.controller, std::to_string(row.episodes),
-                                 csv_number(row.avg_reward), csv_number(row.collision_rate),
-                                 csv_number(row.avg_accel_mps2), csv_number(row.avg_speed_mps),
-                                 csv_number(row.avg_jerk_mps3), std::to_string(row.lane_changes)}},
-                               2);
+        table = merge_csv_rows(eval_csv, kEvalColumns, {eval_csv_row(row)}, 2);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         spdlog::info("density {} {}: {} episodes, {} steps, avg reward {:.4f}, collisions {:.2f}%, speed {:.2f} m/s, "
-                     "jerk {:.3f} m/s^3, lane changes {} ({:.0f} s so far)",
+                     "jerk {:.3f} m/s^3, lane changes {} ({} refused, {} masked), cost {:.2f} (constraint {:.2f}), "
+                     "shield capped {:.2f}% of steps ({:.0f} s so far)",
                      row.density_veh_per_km, row.controller, row.episodes, row.steps, row.avg_reward,
-                     100.0 * row.collision_rate, row.avg_speed_mps, row.avg_jerk_mps3, row.lane_changes, wall);
+                     100.0 * row.collision_rate, row.avg_speed_mps, row.avg_jerk_mps3, row.lane_changes,
+                     row.lane_changes_refused, row.lane_changes_masked, row.avg_cost, row.avg_constraint_cost,
+                     100.0 * row.shield_capped_frac, wall);
       }
     }
     write_markdown(table);
@@ -104,7 +120,7 @@ class Evaluator {
     if (options_.controllers.empty()) throw std::invalid_argument("no controller given (--policy or --sumo-driver)");
     for (const auto& b : options_.bridges) {
       links_.emplace_back(b, "agent-eval", config_.connection);
-      links_.back().connect_now();
+      cost_rules_ = cost_rules(config_, links_.back().connect_now().ttc_threshold_s);
     }
     // Refuse unreadable policy files before any episode runs, and say which shield and lane-change mode each
     // acts with (a policy's own, from training; SUMO's driver keeps SUMO's default mode).
@@ -125,6 +141,9 @@ class Evaluator {
       if (ls.enabled)
         spdlog::info("{}: longitudinal shield on (speed bound: braking at {} m/s^2 matches the leader {} m behind it)",
                      c.label, ls.brake_mps2, ls.min_gap_m);
+      else if (policy.driving().longitudinal_shield.enabled)
+        spdlog::info("{}: longitudinal shield off (eval.longitudinal_shield = off: trained with one, evaluated without)",
+                     c.label);
       spdlog::info("{}: ego lane-change mode {}, actuator lag {} (the policy's, from training)", c.label,
                    policy.ego_lane_change_mode(), policy.driving().accel_lag_alpha);
       spdlog::info("{}: phase input {} (the policy's, from training)", c.label,
@@ -172,7 +191,10 @@ class Evaluator {
     for (const auto& [_, rows] : traces)
       for (const auto& row : rows) trace_csv << row << "\n";
     if (!trace_csv) throw std::runtime_error("cannot write " + trace_path.string());
-    return total.row();
+    EvalRow row = total.row();
+    // d belongs to a learned policy trained against a cost (the config's algorithm says which); SUMO's driver has none.
+    if (!controller.policy_path.empty() && config_.agent.uses_cost()) row.cost_limit = config_.agent.pid.cost_limit;
+    return row;
   }
 
   // Episodes first, first + stride, ... on one bridge.
@@ -200,17 +222,8 @@ class Evaluator {
     const PolicyShields shields = policy ? eval_shields(config_, *policy) : PolicyShields{};
     for (auto j = static_cast<std::int64_t>(first); j < config_.eval.episodes && !stop_requested();
          j += static_cast<std::int64_t>(stride)) {
-      ResetParams params;
-      params.seed = config_.eval.seed_base + static_cast<std::uint64_t>(j);
-      params.density_veh_per_km = density;
-      params.density_per_lane = config_.env.density_per_lane;
-      params.time_limit_s = config_.env.time_limit_s;
-      params.ego_driver = policy ? EgoDriver::kAgent : EgoDriver::kSumo;
-      // A policy drives with its training's lane-change mode and actuator lag; SUMO's driver with the defaults.
-      // Every controller's reward uses the same jerk weight, eval.jerk_weight.
-      params.ego_lane_change_mode = policy ? policy->ego_lane_change_mode() : 0;
-      params.accel_lag_alpha = policy ? policy->driving().accel_lag_alpha : ResetParams{}.accel_lag_alpha;
-      params.jerk_weight = config_.eval.jerk_weight;
+      const ResetParams params = policy_reset_params(config_, config_.eval.seed_base + static_cast<std::uint64_t>(j),
+                                                     density, policy ? &*policy : nullptr);
       // An episode a bridge failure cuts short is run again from the start, with the same seed.
       while (!stop_requested()) {
         try {
@@ -230,6 +243,9 @@ class Evaluator {
   bool run_episode(BridgeLink& link, const ResetParams& params, std::int64_t j, std::optional<agent::Policy>& policy,
                    const PolicyShields& shields, double density, const EvalController& controller, ThreadResult& out) {
     agent::Rng unused_rng(0);  // deterministic acting draws nothing
+    std::optional<PolicyActor> actor;
+    if (policy) actor.emplace(*policy, ActMode::kDeterministic, unused_rng);
+    const PolicyDriver driver(shields, params.accel_lag_alpha);
     out.traces.erase(j);
     const auto first = start_episode(link, params);
     if (!first) return false;
@@ -239,17 +255,16 @@ class Evaluator {
     // The trace is kept for the first eval.trace_episodes episodes and, with eval.trace_collisions, for every
     // episode that ends in a collision (known only at its end, so every episode's rows are held until then).
     std::vector<std::string> trace{step_csv_row(static_cast<int>(j), params.seed, Action{}, obs)};
-    double cost = 0.0;
+    double cost = 0.0;             // TTC cost of the episode
+    InterventionCounts counted;    // what the shields and SUMO did in the episode
     while (true) {
-      Action action;
-      if (policy) {
-        const bool allowed = shielded_lane_change_allowed(obs, shields.lane_change);
-        const agent::HybridAction a = policy->act(obs.state, allowed, true, unused_rng, steps_to_decision(obs));
-        action = {shielded_accel_mps2(obs.state, a.accel_mps2, shields.longitudinal, params.accel_lag_alpha),
-                  a.lane_change};
-      }
+      std::optional<DrivenAction> driven;  // none for SUMO's driver, whose actions the bridge ignores
+      if (actor) driven = driver.choose(obs, *actor);
+      const Action action = driven ? driven->sent : Action{};
       const StepResult r = link.client().step(action);
-      episode.add_step(r);
+      const StepInterventions interventions = step_interventions(driven ? &*driven : nullptr, r);
+      episode.add_step(r, training_step_cost(cost_rules_, obs.state, r), interventions);
+      counted.add(interventions);
       cost += r.cost;
       trace.push_back(step_csv_row(static_cast<int>(j), params.seed, action, r));
       if (r.terminated || r.truncated) {
@@ -259,7 +274,10 @@ class Evaluator {
         out.episode_rows[j] = {csv_number(density), controller.label, std::to_string(j), std::to_string(params.seed),
                                std::to_string(e.steps), csv_number(e.avg_reward * static_cast<double>(e.steps)),
                                csv_number(cost), b01(e.collision_rate > 0), b01(r.truncated),
-                               std::to_string(e.lane_changes), csv_number(e.avg_speed_mps), csv_number(e.avg_jerk_mps3)};
+                               std::to_string(e.lane_changes), csv_number(e.avg_speed_mps), csv_number(e.avg_jerk_mps3),
+                               csv_number(e.avg_constraint_cost), std::to_string(counted.shield_capped_steps),
+                               csv_number(counted.shield_cut_mean_mps2()), std::to_string(counted.lane_changes_refused),
+                               std::to_string(counted.lane_changes_masked)};
         out.metrics->merge(episode);
         return true;
       }
@@ -276,18 +294,30 @@ class Evaluator {
     });
     std::ostringstream md;
     md << "| density (veh/km) | controller | source | episodes | avg reward | collision rate | avg accel (m/s^2) "
-          "| avg speed (m/s) | avg jerk (m/s^3) | lane changes |\n";
-    md << "|---|---|---|---|---|---|---|---|---|---|\n";
+          "| avg speed (m/s) | avg jerk (m/s^3) | lane changes | avg cost | avg constraint cost | cost limit "
+          "| shield capped | shield cut (m/s^2) | lane changes refused | lane changes masked |\n";
+    md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     char buf[512];
+    // A cell of the later columns: the number in format (times scale), empty where it is nan (no cost limit, or a
+    // row from an evaluation before the column existed).
+    const auto cell = [](const std::string& text, const char* format, double scale) {
+      const double v = std::stod(text);
+      if (std::isnan(v)) return std::string();
+      char out[64];
+      std::snprintf(out, sizeof(out), format, scale * v);
+      return std::string(out);
+    };
     for (const auto& r : table) {
       const double density = std::stod(r[0]);
-      std::snprintf(buf, sizeof(buf), "| %g | %s | ours | %s | %.4f | %.2f%% | %.3f | %.2f | %.3f | %s |\n", density,
+      std::snprintf(buf, sizeof(buf), "| %g | %s | ours | %s | %.4f | %.2f%% | %.3f | %.2f | %.3f | %s |", density,
                     r[1].c_str(), r[2].c_str(), std::stod(r[3]), 100.0 * std::stod(r[4]), std::stod(r[5]),
                     std::stod(r[6]), std::stod(r[7]), r[8].c_str());
-      md << buf;
+      md << buf << " " << cell(r[9], "%.2f", 1.0) << " | " << cell(r[10], "%.2f", 1.0) << " | "
+         << cell(r[11], "%g", 1.0) << " | " << cell(r[12], "%.2f%%", 100.0) << " | " << cell(r[13], "%.3f", 1.0)
+         << " | " << cell(r[14], "%.0f", 1.0) << " | " << cell(r[15], "%.0f", 1.0) << " |\n";
       for (const auto& p : kPaperRows)
         if (p.density == density && r[1] == p.controller)
-          md << "| " << p.density << " | " << p.controller << " | paper | 400 | " << p.values << " |\n";
+          md << "| " << p.density << " | " << p.controller << " | paper | 400 | " << p.values << " | | | | | | | |\n";
     }
     std::ofstream out(fs::path(options_.out_dir) / "eval.md", std::ios::trunc);
     out << md.str();
@@ -297,6 +327,7 @@ class Evaluator {
   EvalOptions options_;
   std::vector<BridgeLink> links_;  // one per bridge, each driven by its own thread during a cell
   std::atomic<int> reruns_{0};     // episodes re-run after a bridge failure
+  CostRules cost_rules_;           // the constraint cost of eval_episodes.csv and eval.csv (the training cost's rules)
 };
 
 }  // namespace

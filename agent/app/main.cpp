@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--runs-dir", runs_dir, "where run folders go (default runs)");
   train_cmd->add_option("--run-name", run_name, "run folder name (default <algorithm>_s<seed>)");
   train_cmd->add_option("--resume", resume_dir, "continue the run in this folder from its latest checkpoint");
-  train_cmd->add_option("--algorithm", algorithm, "pasac or pasac_pidlag");
+  train_cmd->add_option("--algorithm", algorithm, "pasac, pasac_pidlag, pasac_lag or pasac_penalty");
   train_cmd->add_option("--seed", seed, "run seed");
   train_cmd->add_option("--total-steps", total_steps, "environment steps");
 
@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
   probe_cmd->add_option("--state", probe_options.overrides, "NAME=VALUE: set a state entry in every probed state (repeatable)");
   probe_cmd->add_option("--out", probe_options.out_path, "CSV to write (default: standard output)");
   probe_cmd->add_option("--config", probe_options.config_path, "the evaluation's TOML config (its [eval] shield keys are used)");
-  probe_cmd->add_option("--set", probe_options.sets, "the evaluation's overrides, e.g. --set eval.longitudinal_shield=true");
+  probe_cmd->add_option("--set", probe_options.sets, "the evaluation's overrides, e.g. --set eval.longitudinal_shield=on");
 
   // --- critics ---
   auto* critics_cmd = app.add_subcommand(
@@ -160,7 +160,7 @@ int main(int argc, char** argv) {
   std::string print_algorithm = "pasac_pidlag";
   std::string print_config_path;           // a config file to resolve (default: none, the defaults)
   std::vector<std::string> print_sets;     // overrides applied after it, as `agent train --set`
-  auto* print_algorithm_opt = print_cmd->add_option("--algorithm", print_algorithm, "pasac or pasac_pidlag");
+  auto* print_algorithm_opt = print_cmd->add_option("--algorithm", print_algorithm, "pasac, pasac_pidlag, pasac_lag or pasac_penalty");
   print_cmd->add_option("--config", print_config_path, "TOML config file to resolve, as `agent train --config`");
   print_cmd->add_option("--set", print_sets, "override a key, as `agent train --set` (repeatable)");
 

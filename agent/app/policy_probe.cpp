@@ -7,9 +7,8 @@
 
 #include <fmt/format.h>
 
-#include "decision_phase.hpp"
-#include "lane_change_shield.hpp"
-#include "longitudinal_shield.hpp"
+#include "driving/decision_phase.hpp"
+#include "driving/driver.hpp"
 #include "run_files.hpp"
 #include "step_csv.hpp"
 
@@ -53,11 +52,11 @@ ProbeRow probe_state(agent::Policy& policy, const PolicyShields& shields, int ep
   row.episode = episode;
   row.step = step;
   row.state = state;
+  const PolicyDriver driver(shields, policy.driving().accel_lag_alpha);
   row.steps_to_decision = steps_to_decision(obs);
-  row.lane_change_allowed = shielded_lane_change_allowed(obs, shields.lane_change);
+  row.lane_change_allowed = driver.lane_change_allowed(obs);
   row.reading = policy.read(state, row.lane_change_allowed, row.steps_to_decision);
-  row.accel_sent_mps2 = shielded_accel_mps2(state, row.reading.deterministic.accel_mps2,
-                                            shields.longitudinal, policy.driving().accel_lag_alpha);
+  row.accel_sent_mps2 = driver.sent_accel_mps2(state, row.reading.deterministic.accel_mps2);
   return row;
 }
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "env_types.hpp"
-#include "eval_shields.hpp"
+#include "driving/eval_shields.hpp"
 #include "policy.hpp"
 
 namespace lc::app {

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "critic_reading.hpp"
-#include "decision_phase.hpp"
+#include "driving/decision_phase.hpp"
 #include "pasac_agent.hpp"
 #include "policy_probe.hpp"
 #include "step_csv.hpp"

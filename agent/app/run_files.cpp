@@ -16,8 +16,39 @@ std::string join(const std::vector<std::string>& items) {
 }
 }  // namespace
 
+std::size_t extend_csv_columns(const std::string& path, const std::vector<std::string>& columns) {
+  std::ifstream in(path);
+  if (!in) return 0;
+  std::string header;
+  if (!std::getline(in, header) || header.empty()) return 0;
+  const auto old_columns = split_csv_line(header);
+  if (old_columns.size() >= columns.size() || !std::equal(old_columns.begin(), old_columns.end(), columns.begin()))
+    return 0;
+  std::string padding;
+  for (std::size_t i = old_columns.size(); i < columns.size(); ++i) padding += std::string(",") + kMissingCsvValue;
+  std::string text = join(columns) + "\n", line;
+  std::size_t padded = 0;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const bool complete = !in.eof();  // a last line cut short (a killed writer) is dropped, as drop_rows_after does
+    if (!complete) break;
+    text += line + padding + "\n";
+    ++padded;
+  }
+  in.close();
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+  return padded;
+}
+
 CsvTable::CsvTable(const std::string& path, std::vector<std::string> columns)
     : path_(path), columns_(std::move(columns)) {
+  extend_csv_columns(path_, columns_);
   const std::string header = join(columns_);
   bool append = false;
   if (std::filesystem::exists(path_) && std::filesystem::file_size(path_) > 0) {
@@ -61,6 +92,7 @@ CsvRows merge_csv_rows(const std::string& path, const std::vector<std::string>& 
     return std::vector<std::string>(row.begin(), row.begin() + static_cast<long>(std::min(key_columns, row.size())));
   };
   CsvRows merged;
+  extend_csv_columns(path, columns);
   if (std::filesystem::exists(path)) {
     std::ifstream in(path);
     std::string line;

@@ -12,8 +12,9 @@ namespace lc::app {
 // A CSV file with a fixed header; rows are flushed as they are written so a killed run keeps them.
 class CsvTable {
  public:
-  // Opens path; appends when it exists with the same header (resume), else writes the header.
-  // Throws std::runtime_error naming the file if it cannot be opened or its header differs.
+  // Opens path; appends when it exists with the same header (resume), else writes the header. A file of an older
+  // version, whose header is a prefix of columns, is first extended (extend_csv_columns).
+  // Throws std::runtime_error naming the file if it cannot be opened or its header differs otherwise.
   CsvTable(const std::string& path, std::vector<std::string> columns);
   // Writes one row; values must match the columns in number (throws std::logic_error otherwise).
   void write_row(const std::vector<std::string>& values);
@@ -32,9 +33,18 @@ using CsvRows = std::vector<std::vector<std::string>>;
 // The fields of one CSV line (split at every comma; no quoting, as in every CSV the project writes).
 std::vector<std::string> split_csv_line(const std::string& line);
 
+// The value extend_csv_columns gives an older row in a column it did not have.
+inline constexpr const char* kMissingCsvValue = "nan";
+
+// When the CSV file at path has a header that is a strict prefix of columns (written before columns were appended),
+// rewrites it atomically with the full header and every row padded with kMissingCsvValue. Returns the rows padded;
+// 0 (file untouched) when it is missing, empty, or its header is columns or not a prefix of them.
+std::size_t extend_csv_columns(const std::string& path, const std::vector<std::string>& columns);
+
 // Merges new_rows into the CSV file at path (created when missing): old rows whose first key_columns
-// values equal a new row's are replaced, the others kept; written atomically (temporary file, rename).
-// Returns all rows now in the file. Throws std::runtime_error naming the file when its header differs.
+// values equal a new row's are replaced, the others kept; written atomically (temporary file, rename). A file of an
+// older version, whose header is a prefix of columns, is extended first (extend_csv_columns).
+// Returns all rows now in the file. Throws std::runtime_error naming the file when its header differs otherwise.
 CsvRows merge_csv_rows(const std::string& path, const std::vector<std::string>& columns, const CsvRows& new_rows,
                        std::size_t key_columns);
 

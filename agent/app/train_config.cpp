@@ -117,7 +117,7 @@ Field int_list(std::string section, std::string key, std::string doc, Get get) {
 const std::vector<Field>& fields() {
   static const std::vector<Field> all = [] {
     std::vector<Field> f;
-    f.push_back({"agent", "algorithm", "\"pasac_pidlag\" or \"pasac\" (decides the defaults of every other key)",
+    f.push_back({"agent", "algorithm", "\"pasac_pidlag\" or \"pasac\" (the paper's), or the safe-RL baselines \"pasac_lag\" (lambda by gradient ascent, [lag]) and \"pasac_penalty\" (a fixed lambda, [penalty]); every one but pasac trains a cost critic and the actor on (L_r + lambda L_c) / (1 + lambda); it chooses the learner only: every other key keeps its own default",
                  [](TrainConfig& c, const toml::value& v) { c.agent.algorithm = agent::parse_algorithm(as_string(v)); },
                  [](const TrainConfig& c) { return quoted(agent::algorithm_name(c.agent.algorithm)); }});
     f.push_back(number("agent", "gamma", "discount factor per 0.1 s step (0.99)", [](TrainConfig& c) -> double& { return c.agent.gamma; }));
@@ -162,8 +162,9 @@ const std::vector<Field>& fields() {
     f.push_back(number("pid", "kp", "proportional gain (2e-6)", [](TrainConfig& c) -> double& { return c.agent.pid.kp; }));
     f.push_back(number("pid", "ki", "integral gain (2e-7)", [](TrainConfig& c) -> double& { return c.agent.pid.ki; }));
     f.push_back(number("pid", "kd", "derivative gain (1e-7)", [](TrainConfig& c) -> double& { return c.agent.pid.kd; }));
-    f.push_back(number("pid", "cost_limit", "d: allowed mean episode cost, undiscounted (0)", [](TrainConfig& c) -> double& { return c.agent.pid.cost_limit; }));
-    f.push_back(number("pid", "lambda_init", "lambda before the first update (0.001)", [](TrainConfig& c) -> double& { return c.agent.pid.lambda_init; }));
+    f.push_back(number("pid", "cost_limit", "d: allowed mean episode cost, undiscounted, cost units; the d of every Lagrangian method (pasac_pidlag and pasac_lag) (0)", [](TrainConfig& c) -> double& { return c.agent.pid.cost_limit; }));
+    f.push_back(number("pid", "lambda_init", "lambda before the first update, of every Lagrangian method (pasac_pidlag and pasac_lag) (0.001)", [](TrainConfig& c) -> double& { return c.agent.pid.lambda_init; }));
+    f.push_back(number("pid", "lambda_max", "upper bound of lambda, of every Lagrangian method (pasac_pidlag after the PID's max(0, .), its integral left unclamped; pasac_lag after each Adam step), a number >= lambda_init; inf leaves lambda unbounded, the paper (inf)", [](TrainConfig& c) -> double& { return c.agent.pid.lambda_max; }));
     f.push_back({"pid", "pid_form", "\"positional\" (Stooke et al., OmniSafe) or \"incremental\" (the paper's pseudocode)",
                  [](TrainConfig& c, const toml::value& v) { c.agent.pid.form = agent::parse_pid_form(as_string(v)); },
                  [](const TrainConfig& c) { return quoted(agent::pid_form_name(c.agent.pid.form)); }});
@@ -177,6 +178,8 @@ const std::vector<Field>& fields() {
                    c.agent.pid.d_delay_updates = static_cast<int>(x);
                  },
                  [](const TrainConfig& c) { return std::to_string(c.agent.pid.d_delay_updates); }});
+    f.push_back(number("lag", "lambda_lr", "pasac_lag: Adam step size of lambda on the loss -lambda (Jc - pid.cost_limit), one step after every gradient step once an episode has finished, then lambda clamped to [0, pid.lambda_max]; lambda per update, a finite number > 0. Adam divides by the gradient's RMS, so lambda moves by about this much per update whatever the cost's scale: 1e-4 is about 0.1 per 1,000 updates, slow beside the Jc window (10 episodes of up to 2,000 steps) yet up to 40 over 400,000 updates (1e-4)", [](TrainConfig& c) -> double& { return c.agent.lag.lambda_lr; }));
+    f.push_back(number("penalty", "lambda", "pasac_penalty: the fixed lambda of the actor loss (L_r + lambda L_c) / (1 + lambda), never updated, a finite number >= 0 (1)", [](TrainConfig& c) -> double& { return c.agent.penalty.lambda; }));
     f.push_back(number("env", "density_veh_per_km", "training traffic density, veh/km (15)", [](TrainConfig& c) -> double& { return c.env.density_veh_per_km; }));
     f.push_back(number("env", "density_spread_veh_per_km", "each training episode's density drawn uniformly from [density_veh_per_km - spread, density_veh_per_km + spread) with the episode's seed (the same on a resume), veh/km, a finite number >= 0 below density_veh_per_km; evaluation keeps eval.densities; 0 trains every episode at density_veh_per_km, the paper (0)", [](TrainConfig& c) -> double& { return c.env.density_spread_veh_per_km; }));
     f.push_back(boolean("env", "density_per_lane", "density counts vehicles per lane; false: both lanes together (true)", [](TrainConfig& c) -> bool& { return c.env.density_per_lane; }));
@@ -192,7 +195,9 @@ const std::vector<Field>& fields() {
     f.push_back(number("env", "accel_lag_alpha", "actuator lag of the agent's ego, a number in (0, 1], sent with every reset and kept with the exported policy, which is evaluated with it: the executed acceleration is a_{t-1} + alpha (a_cmd - a_{t-1}), a_{t-1} the previous step's executed one (0 after a reset); 1 executes the command itself, the paper (1)", [](TrainConfig& c) -> double& { return c.agent.accel_lag_alpha; }));
     f.push_back(number("env", "jerk_weight", "r_jerk = -jerk_weight |a_t - a_{t-1}|, per m/s^2, a finite number >= 0, of the training reward (evaluation reports eval.jerk_weight's) (0.005)", [](TrainConfig& c) -> double& { return c.env.jerk_weight; }));
     f.push_back(number("env", "collision_cost", "cost added on the step the ego collides, in the training transitions and in the episode cost the PID Lagrangian sees, a finite number >= 0; 0 leaves the TTC cost alone, the paper, where a contact step costs 0 (0)", [](TrainConfig& c) -> double& { return c.env.collision_cost; }));
-    f.push_back({"env", "reward_collision", "r_collision in the training reward: \"auto\" (PASAC yes, PASAC-PIDLag no), \"include\", \"exclude\"",
+    f.push_back(boolean("env", "collision_violates_limit", "the step the ego collides on costs at least pid.cost_limit (d, the allowed mean episode cost): max(TTC cost + collision_cost, d), so that no crash is cheaper for the cost critic than an episode driven within the limit; in the training cost and in evaluation's constraint_cost; not the paper (false)", [](TrainConfig& c) -> bool& { return c.env.collision_violates_limit; }));
+    f.push_back(boolean("env", "cut_in_cost", "a step on which a lane change is executed costs at least 1 when, in the state the change was decided from, the target lane's leader or follower has 0 < TTC < the env's TTC threshold (2.7 s) or a gap <= 0, so a change that leads to a crash is costed the step it is made; in the training cost and in evaluation's constraint_cost; not the paper (false)", [](TrainConfig& c) -> bool& { return c.env.cut_in_cost; }));
+    f.push_back({"env", "reward_collision", "r_collision in the training reward: \"auto\" (PASAC yes, PASAC-PIDLag, -Lag and -Penalty no), \"include\", \"exclude\"",
                  [](TrainConfig& c, const toml::value& v) {
                    const std::string s = as_string(v);
                    if (s != "auto" && s != "include" && s != "exclude")
@@ -225,7 +230,12 @@ const std::vector<Field>& fields() {
     f.push_back(integer("eval", "seed_base", "evaluation episode j uses env seed seed_base + j (1000000000000)", [](TrainConfig& c) -> std::uint64_t& { return c.eval.seed_base; }));
     f.push_back(number("eval", "jerk_weight", "r_jerk weight of the reported reward, the same for every controller, per m/s^2, a finite number >= 0 (0.005, the paper's reward, whatever env.jerk_weight trained with)", [](TrainConfig& c) -> double& { return c.eval.jerk_weight; }));
     f.push_back(boolean("eval", "lane_change_shield", "also shield policies trained without it: lane changes only when the target lane's gaps are >= 10 m and its TTCs >= 2.7 s; a study, not the paper (false)", [](TrainConfig& c) -> bool& { return c.eval.lane_change_shield; }));
-    f.push_back(boolean("eval", "longitudinal_shield", "also give policies trained without it a longitudinal shield, with agent.longitudinal_shield_gap_m and agent.longitudinal_shield_brake_mps2: a study, not the paper (false)", [](TrainConfig& c) -> bool& { return c.eval.longitudinal_shield; }));
+    f.push_back({"eval", "longitudinal_shield", "the longitudinal shield each policy is evaluated with: \"policy\" (the one it was trained with, none if it had none), \"on\" (also give policies trained without it one, with agent.longitudinal_shield_gap_m and agent.longitudinal_shield_brake_mps2; a study, not the paper) or \"off\" (none, even for a policy trained with one: the learned actor alone); older configs' false reads as \"policy\", true as \"on\" (\"policy\")",
+                 [](TrainConfig& c, const toml::value& v) {
+                   c.eval.longitudinal_shield = v.is_boolean() ? (v.as_boolean() ? EvalLongitudinalShield::kOn : EvalLongitudinalShield::kPolicy)
+                                                               : parse_eval_longitudinal_shield(as_string(v));
+                 },
+                 [](const TrainConfig& c) { return quoted(eval_longitudinal_shield_name(c.eval.longitudinal_shield)); }});
     f.push_back(integer("eval", "trace_episodes", "per-step traces written for the first this many episodes (20)", [](TrainConfig& c) -> std::int64_t& { return c.eval.trace_episodes; }));
     f.push_back(boolean("eval", "trace_collisions", "also write the per-step trace of every episode that ends in a collision, whatever its number (true)", [](TrainConfig& c) -> bool& { return c.eval.trace_collisions; }));
     f.push_back(number("connection", "reply_timeout_s", "a bridge that does not answer a request within this long is taken as failed, s (120)", [](TrainConfig& c) -> double& { return c.connection.reply_timeout_s; }));
@@ -266,6 +276,25 @@ void read_document(TrainConfig& c, const toml::value& doc, const std::string& wh
 }
 
 }  // namespace
+
+EvalLongitudinalShield parse_eval_longitudinal_shield(const std::string& text) {
+  if (text == "policy") return EvalLongitudinalShield::kPolicy;
+  if (text == "on") return EvalLongitudinalShield::kOn;
+  if (text == "off") return EvalLongitudinalShield::kOff;
+  throw std::invalid_argument("expected \"policy\", \"on\" or \"off\" (or, as older configs, false or true), got \"" + text + "\"");
+}
+
+std::string eval_longitudinal_shield_name(EvalLongitudinalShield mode) {
+  switch (mode) {
+    case EvalLongitudinalShield::kPolicy:
+      return "policy";
+    case EvalLongitudinalShield::kOn:
+      return "on";
+    case EvalLongitudinalShield::kOff:
+      return "off";
+  }
+  return "policy";
+}
 
 TrainConfig default_config(const std::string& algorithm) {
   TrainConfig c;

@@ -23,6 +23,10 @@ struct EnvSettings {
                                           // PASAC-PIDLag no, as the paper), "include", "exclude"
   double collision_cost = 0.0;         // added to the cost of the step the ego collides on, in the transitions
                                        // and in the episode cost the PID sees, cost units >= 0 (0: the paper)
+  bool collision_violates_limit = false;  // the step the ego collides on costs at least pid.cost_limit (d), so no
+                                          // crash is cheaper than an episode within the limit (false: the paper)
+  bool cut_in_cost = false;            // an executed lane change into a target-lane gap with 0 < TTC < the env's
+                                       // TTC threshold, or a gap <= 0, costs at least 1 (false: the paper)
   // env.ego_lane_change_mode and env.accel_lag_alpha live in PasacConfig: checkpoints and policies keep them.
 };
 
@@ -53,6 +57,18 @@ struct ConnectionSettings {
   double retry_max_s = 10.0;           // longest wait between reconnection attempts, s
 };
 
+// Which longitudinal shield a policy is evaluated with (eval.longitudinal_shield).
+enum class EvalLongitudinalShield {
+  kPolicy,  // "policy": the one it was trained with, none if it had none
+  kOn,      // "on": its own, and the config's (agent.longitudinal_shield_gap_m, _brake_mps2) if it had none
+  kOff,     // "off": none, even if it was trained with one (the learned actor alone)
+};
+// The key's value "policy", "on" or "off"; the booleans of older configs still read (false: policy, true: on).
+// Throws std::invalid_argument naming the accepted values.
+EvalLongitudinalShield parse_eval_longitudinal_shield(const std::string& text);
+// The key's value for a mode: "policy", "on" or "off".
+std::string eval_longitudinal_shield_name(EvalLongitudinalShield mode);
+
 // Evaluator settings.
 struct EvalSettings {
   std::int64_t episodes = 400;                    // episodes per density and controller
@@ -63,15 +79,15 @@ struct EvalSettings {
   double jerk_weight = 0.005;                     // r_jerk weight of the reported reward, for every controller,
                                                   // per m/s^2 (0.005: the paper's reward, whatever training used)
   bool lane_change_shield = false;                // also shield policies trained without the shield (a study,
-                                                  // not the paper: lane_change_shield.hpp)
-  bool longitudinal_shield = false;               // also cap the acceleration of policies trained without the
-                                                  // longitudinal shield, with agent.longitudinal_shield_gap_m and
-                                                  // _brake_mps2 (a study: longitudinal_shield.hpp)
+                                                  // not the paper: driving/lane_change_shield.hpp)
+  EvalLongitudinalShield longitudinal_shield = EvalLongitudinalShield::kPolicy;  // which longitudinal shield
+                                                  // each policy acts with (driving/eval_shields.hpp)
 };
 
 // Everything `agent train` and `agent eval` read.
 struct TrainConfig {
-  agent::PasacConfig agent;  // learner ([agent] and [pid] sections, env.ego_lane_change_mode and env.accel_lag_alpha)
+  agent::PasacConfig agent;  // learner ([agent], [pid], [lag] and [penalty] sections, env.ego_lane_change_mode and
+                             // env.accel_lag_alpha)
   EnvSettings env;           // [env]
   TrainSettings train;       // [train]
   EvalSettings eval;         // [eval]
@@ -81,7 +97,7 @@ struct TrainConfig {
 // Training episode i of a run with seed s uses env seed s * kTrainSeedStride + i (disjoint from eval seeds).
 inline constexpr std::uint64_t kTrainSeedStride = 1000000;
 
-// Defaults for an algorithm ("pasac" or "pasac_pidlag").
+// Defaults for an algorithm ("pasac", "pasac_pidlag", "pasac_lag" or "pasac_penalty").
 TrainConfig default_config(const std::string& algorithm);
 // Reads a TOML file over the defaults of its [agent] algorithm, then applies overrides "section.key=value"
 // (TOML syntax for the value). Throws std::invalid_argument naming the file, key and problem

@@ -30,10 +30,10 @@
 #include "checkpoint_writer.hpp"
 #include "env_client.hpp"
 #include "json_codec.hpp"
-#include "decision_phase.hpp"
-#include "training_density.hpp"
-#include "lane_change_shield.hpp"
-#include "longitudinal_shield.hpp"
+#include "driving/decision_phase.hpp"
+#include "driving/driver.hpp"
+#include "driving/reset_params.hpp"
+#include "driving/training_cost.hpp"
 #include "pasac_agent.hpp"
 #include "stop_signal.hpp"
 
@@ -50,10 +50,12 @@ struct EpisodeStats {
   std::int64_t length = 0;     // steps so far
   double ret = 0.0;            // return with all five reward terms
   double train_ret = 0.0;      // return of the training reward
-  double cost = 0.0;           // undiscounted training cost: the TTC cost, plus env.collision_cost on a collision
+  double cost = 0.0;           // undiscounted training cost (driving/training_cost.hpp), what the Lagrangian sees
+  double ttc_cost = 0.0;       // undiscounted TTC cost, the bridge's
   std::int64_t lane_changes = 0;  // lane changes executed
   double speed_sum_mps = 0.0;  // sum of ego speeds, m/s
   bool collided = false;       // ego collided
+  InterventionCounts interventions;  // what the shields and SUMO did to the episode's actions
 };
 
 // One bridge and the episode running on it.
@@ -94,21 +96,6 @@ struct RecentEpisodes {
   }
 };
 
-static_assert(agent::kMaxEgoLaneChangeMode == kMaxLaneChangeMode, "the agent and the protocol accept the same modes");
-
-ResetParams episode_params(const TrainConfig& config, std::uint64_t seed) {
-  ResetParams p;
-  p.seed = seed;
-  p.density_veh_per_km = training_density_veh_per_km(config.env.density_veh_per_km, config.env.density_spread_veh_per_km, seed);
-  p.density_per_lane = config.env.density_per_lane;
-  p.time_limit_s = config.env.time_limit_s;
-  p.ego_driver = EgoDriver::kAgent;
-  p.ego_lane_change_mode = config.agent.ego_lane_change_mode;
-  p.accel_lag_alpha = config.agent.accel_lag_alpha;
-  p.jerk_weight = config.env.jerk_weight;
-  return p;
-}
-
 void write_text_file(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::trunc);
   out << text;
@@ -117,7 +104,8 @@ void write_text_file(const fs::path& path, const std::string& text) {
 
 const std::vector<std::string> kEpisodeColumns = {
     "episode", "global_step", "bridge", "seed", "length", "return", "train_return", "cost",
-    "collided", "truncated", "lane_changes", "avg_speed_mps", "wall_time_s", "interrupted"};
+    "collided", "truncated", "lane_changes", "avg_speed_mps", "wall_time_s", "interrupted",
+    "ttc_cost", "shield_capped_steps", "shield_cut_mean_mps2", "lane_changes_refused", "lane_changes_masked"};
 
 const std::vector<std::string> kProgressColumns = {
     "global_step", "wall_time_s", "grad_steps", "episodes", "charts/SPS", "charts/episodic_return",
@@ -128,7 +116,10 @@ const std::vector<std::string> kProgressColumns = {
 
 class Trainer {
  public:
-  Trainer(const TrainConfig& config, const TrainOptions& options) : config_(config), options_(options) {}
+  Trainer(const TrainConfig& config, const TrainOptions& options)
+      : config_(config),
+        options_(options),
+        driver_({config.agent.lane_change_shield, config.agent.longitudinal_shield}, config.agent.accel_lag_alpha) {}
 
   int run() {
     connect_bridges();
@@ -187,6 +178,7 @@ class Trainer {
       spdlog::info("bridge {}: {}, sublane {}", w.link.address(), spec_.sumo_version, spec_.sublane);
       workers_.push_back(std::move(w));
     }
+    cost_rules_ = cost_rules(config_, spec_.ttc_threshold_s);
   }
 
   void create_agent() {
@@ -206,6 +198,11 @@ class Trainer {
         const std::size_t dropped = drop_rows_after((run_dir_ / table).string(), "global_step", agent_->env_steps());
         if (dropped > 0) log_->info("{}: dropped {} rows logged after the checkpoint", table, dropped);
       }
+      // A run from before the intervention columns: its rows read nan there, new rows carry them.
+      const std::size_t padded = extend_csv_columns((run_dir_ / "episodes.csv").string(), kEpisodeColumns);
+      if (padded > 0)
+        log_->info("episodes.csv: written before its last columns existed; its header gains them and its {} rows read "
+                   "{} there", padded, kMissingCsvValue);
     }
     // Opened after the rows past the checkpoint are gone (appended to on resume).
     episodes_csv_ = std::make_unique<CsvTable>((run_dir_ / "episodes.csv").string(), kEpisodeColumns);
@@ -215,6 +212,8 @@ class Trainer {
     next_episode_ = agent_->episodes();
     acting_policy_ = agent_->make_policy();
     act_rng_ = agent::Rng(config_.train.seed * 7919 + env_steps_);
+    learner_actor_ = std::make_unique<LearnerActor>(*agent_);
+    policy_actor_ = std::make_unique<PolicyActor>(acting_policy_, ActMode::kRandom, act_rng_);
   }
 
   void start_episodes() {
@@ -229,7 +228,7 @@ class Trainer {
     const std::uint64_t index = w.next_index ? *w.next_index : next_episode_++;
     w.next_index.reset();
     try {
-      w.obs = w.link.client().reset(episode_params(config_, episode_seed(index)));
+      w.obs = w.link.client().reset(training_reset_params(config_, episode_seed(index)));
     } catch (const EnvError& e) {
       if (!is_bridge_failure(e)) throw;
       w.next_index = index;
@@ -258,12 +257,7 @@ class Trainer {
   // the replay buffer; the Lagrangian's Jc does not count it).
   void interrupt_episode(Worker& w, const std::string& what) {
     const EpisodeStats& e = w.episode;
-    episodes_csv_->write_row({std::to_string(e.index), std::to_string(env_steps_), w.link.address(),
-                              std::to_string(e.seed), std::to_string(e.length), csv_number(e.ret),
-                              csv_number(e.train_ret), csv_number(e.cost), e.collided ? "1" : "0", "0",
-                              std::to_string(e.lane_changes),
-                              csv_number(e.length > 0 ? e.speed_sum_mps / static_cast<double>(e.length) : 0.0),
-                              csv_number(seconds_since(start_time_)), "1"});
+    episodes_csv_->write_row(episode_row(w, env_steps_, false, true));
     ++episodes_interrupted_;
     bridge_failed(w, "step", what + " (episode " + std::to_string(e.index) + " interrupted after " +
                                  std::to_string(e.length) + " steps)");
@@ -274,7 +268,7 @@ class Trainer {
     for (auto& w : workers_) {
       if (w.link.up()) continue;
       if (!w.next_index) w.next_index = next_episode_++;
-      const auto obs = w.link.poll_revive(episode_params(config_, episode_seed(*w.next_index)));
+      const auto obs = w.link.poll_revive(training_reset_params(config_, episode_seed(*w.next_index)));
       if (!obs) continue;
       log_->info("bridge {} serving again after {:.1f} s down (reconnection {})", w.link.address(),
                  w.link.last_outage_s(), w.link.reconnections());
@@ -294,6 +288,19 @@ class Trainer {
     return nullptr;
   }
 
+  // The episodes.csv row of w's episode, logged at global_step.
+  std::vector<std::string> episode_row(const Worker& w, std::uint64_t global_step, bool truncated, bool interrupted) const {
+    const EpisodeStats& e = w.episode;
+    const InterventionCounts& i = e.interventions;
+    return {std::to_string(e.index), std::to_string(global_step), w.link.address(), std::to_string(e.seed),
+            std::to_string(e.length), csv_number(e.ret), csv_number(e.train_ret), csv_number(e.cost),
+            e.collided ? "1" : "0", truncated ? "1" : "0", std::to_string(e.lane_changes),
+            csv_number(e.length > 0 ? e.speed_sum_mps / static_cast<double>(e.length) : 0.0),
+            csv_number(seconds_since(start_time_)), interrupted ? "1" : "0", csv_number(e.ttc_cost),
+            std::to_string(i.shield_capped_steps), csv_number(i.shield_cut_mean_mps2()),
+            std::to_string(i.lane_changes_refused), std::to_string(i.lane_changes_masked)};
+  }
+
   // --- the loop ----------------------------------------------------------------------------------
   void loop() {
     const std::int64_t total = config_.train.total_steps;
@@ -307,10 +314,10 @@ class Trainer {
         continue;
       }
       Worker& w = *worker;
-      const TakenAction action = choose_action(w.obs);
+      const DrivenAction action = choose_action(w.obs);
       StepResult next;
       try {
-        next = w.link.client().step({action.executed.accel_mps2, action.executed.lane_change});
+        next = w.link.client().step(action.sent);
       } catch (const EnvError& e) {
         if (!is_bridge_failure(e)) throw;
         interrupt_episode(w, e.what());
@@ -331,58 +338,38 @@ class Trainer {
 
   bool learning() const { return static_cast<std::int64_t>(env_steps_) >= config_.agent.learning_starts; }
 
-  // lane_change_allowed with the lane-change shield applied (when configured): the mask of acting and targets.
-  bool allowed_at(const StepResult& obs) const { return shielded_lane_change_allowed(obs, config_.agent.lane_change_shield); }
-
-  // An action as proposed (by the policy, or at random before learning starts) and as executed: its
-  // acceleration through the longitudinal shield when configured.
-  struct TakenAction {
-    agent::HybridAction executed;     // sent to the bridge
-    double proposed_accel_mps2 = 0;   // the acceleration before the shield, m/s^2
-  };
-
-  TakenAction choose_action(const StepResult& obs) {
-    TakenAction t;
-    t.executed = unshielded_action(obs);
-    t.proposed_accel_mps2 = t.executed.accel_mps2;
-    t.executed.accel_mps2 = shielded_accel_mps2(obs.state, t.proposed_accel_mps2, config_.agent.longitudinal_shield,
-                                                config_.agent.accel_lag_alpha);
-    return t;
-  }
-
-  agent::HybridAction unshielded_action(const StepResult& obs) {
-    const bool allowed = allowed_at(obs);
-    if (!learning()) {
-      if (!config_.train.overlap) return agent_->random_action(allowed);
-      agent::HybridAction a;
-      a.accel_mps2 = act_rng_.uniform(kAccelMinMps2, kAccelMaxMps2);
-      a.lane_change = allowed && act_rng_.below(2) == 1 ? 1 : 0;
-      return a;
+  // The action from obs (driving/driver.hpp): the policy's, sampled, or uniform random before learning starts, under
+  // the lane-change shield's mask and the longitudinal shield's cap. Single-threaded, the learner's own actor and
+  // action RNG act; with overlap, the actor copy and its RNG, under policy_mu_.
+  DrivenAction choose_action(const StepResult& obs) {
+    const ActMode mode = learning() ? ActMode::kStochastic : ActMode::kRandom;
+    if (!config_.train.overlap) {
+      learner_actor_->set_mode(mode);
+      return driver_.choose(obs, *learner_actor_);
     }
-    if (!config_.train.overlap) return agent_->act(obs.state, allowed, false, steps_to_decision(obs));
+    policy_actor_->set_mode(mode);
     std::lock_guard lock(policy_mu_);
-    return acting_policy_.act(obs.state, allowed, false, act_rng_, steps_to_decision(obs));
+    return driver_.choose(obs, *policy_actor_);
   }
 
   // Queues the transition for the learner and accounts the episode. A step the longitudinal shield capped
   // stores the executed or the proposed acceleration (agent.longitudinal_shield_replay) and loses
   // agent.longitudinal_shield_penalty per m/s^2 of the cut.
-  void record_step(Worker& w, const TakenAction& action, const StepResult& next) {
+  void record_step(Worker& w, const DrivenAction& action, const StepResult& next) {
     PendingTransition t;
     t.state = w.obs.state;
     t.next_state = next.state;
-    const double executed_mps2 = std::clamp(action.executed.accel_mps2, kAccelMinMps2, kAccelMaxMps2);
-    const double proposed_mps2 = std::clamp(action.proposed_accel_mps2, kAccelMinMps2, kAccelMaxMps2);
+    const double executed_mps2 = std::clamp(action.sent.accel_mps2, kAccelMinMps2, kAccelMaxMps2);
+    const double proposed_mps2 = std::clamp(action.proposed.accel_mps2, kAccelMinMps2, kAccelMaxMps2);
     t.accel_mps2 = config_.train.shield_replay == "proposed" ? proposed_mps2 : executed_mps2;
-    const bool allowed = allowed_at(w.obs);
-    t.lane_change = allowed ? action.executed.lane_change : 0;
+    t.lane_change = action.allowed ? action.sent.lane_change : 0;
     t.reward = training_reward_includes_collision(config_) ? next.reward : next.reward - next.terms.r_collision;
     t.reward -= config_.train.shield_penalty * std::max(0.0, proposed_mps2 - executed_mps2);
-    t.cost = next.cost + (next.collided ? config_.env.collision_cost : 0.0);
+    t.cost = training_step_cost(cost_rules_, w.obs.state, next);
     t.terminated = next.terminated;
-    t.allowed = allowed;
-    t.next_allowed = allowed_at(next);
-    t.steps_to_decision = steps_to_decision(w.obs);
+    t.allowed = action.allowed;
+    t.next_allowed = driver_.lane_change_allowed(next);
+    t.steps_to_decision = action.steps_to_decision;
     t.next_steps_to_decision = steps_to_decision(next);
 
     EpisodeStats& e = w.episode;
@@ -390,6 +377,8 @@ class Trainer {
     e.ret += next.reward;
     e.train_ret += t.reward;
     e.cost += t.cost;
+    e.ttc_cost += next.cost;
+    e.interventions.add(step_interventions(&action, next));
     e.speed_sum_mps += next.ego_speed_mps;
     if (next.lane_change_executed) ++e.lane_changes;
     if (next.collided) e.collided = true;
@@ -406,12 +395,7 @@ class Trainer {
     }
     recent_.add(e);
     ++episodes_finished_;
-    episodes_csv_->write_row({std::to_string(e.index), std::to_string(env_steps_ + 1), w.link.address(),
-                              std::to_string(e.seed), std::to_string(e.length), csv_number(e.ret),
-                              csv_number(e.train_ret), csv_number(e.cost), e.collided ? "1" : "0",
-                              next.truncated ? "1" : "0", std::to_string(e.lane_changes),
-                              csv_number(e.speed_sum_mps / static_cast<double>(e.length)),
-                              csv_number(seconds_since(start_time_)), "0"});
+    episodes_csv_->write_row(episode_row(w, env_steps_ + 1, next.truncated, false));
     begin_episode(w);
   }
 
@@ -655,6 +639,10 @@ class Trainer {
   std::unique_ptr<agent::PasacAgent> agent_;
   agent::Policy acting_policy_;   // actor copy this thread acts with (overlap)
   agent::Rng act_rng_{0};         // action noise of acting_policy_ (overlap)
+  PolicyDriver driver_;           // the config's shields and actuator lag
+  CostRules cost_rules_;          // the training cost (with the bridge's TTC threshold)
+  std::unique_ptr<LearnerActor> learner_actor_;  // acts with agent_ (single-threaded)
+  std::unique_ptr<PolicyActor> policy_actor_;    // acts with acting_policy_ and act_rng_ (overlap)
   std::uint64_t next_episode_ = 0;
   std::atomic<std::uint64_t> env_steps_{0};
   std::uint64_t grad_steps_ = 0;  // guarded by progress_mu_ when the learner runs

@@ -6,9 +6,8 @@
 #include <spdlog/spdlog.h>
 
 #include "bridge_link.hpp"
-#include "decision_phase.hpp"
-#include "lane_change_shield.hpp"
-#include "longitudinal_shield.hpp"
+#include "driving/driver.hpp"
+#include "driving/reset_params.hpp"
 #include "pasac_agent.hpp"
 #include "stop_signal.hpp"
 #include "train_config.hpp"
@@ -108,16 +107,10 @@ class Watcher {
 
   // One episode with the current policy; a bridge failure ends it early (the link reconnects next time).
   void run_episode(BridgeLink& link, std::uint64_t seed) {
-    ResetParams params;
-    params.seed = seed;
-    params.density_veh_per_km = options_.density_veh_per_km;
-    params.density_per_lane = config_.env.density_per_lane;
-    params.time_limit_s = config_.env.time_limit_s;
-    params.ego_driver = EgoDriver::kAgent;
-    params.ego_lane_change_mode = policy_->ego_lane_change_mode();
-    params.accel_lag_alpha = policy_->driving().accel_lag_alpha;
-    params.jerk_weight = config_.eval.jerk_weight;
+    const ResetParams params = policy_reset_params(config_, seed, options_.density_veh_per_km, &*policy_);
     agent::Rng unused_rng(0);  // deterministic acting draws nothing
+    PolicyActor actor(*policy_, ActMode::kDeterministic, unused_rng);
+    const PolicyDriver driver(own_shields(*policy_), params.accel_lag_alpha);  // the shields of its training
     try {
       std::optional<StepResult> first;
       if (link.up()) {
@@ -130,20 +123,21 @@ class Watcher {
       StepResult obs = *first;
       double ret = 0.0, cost = 0.0;
       int steps = 0, lane_changes = 0;
+      InterventionCounts counted;  // what the shields and SUMO did in the episode
       while (!stop_requested()) {
-        const bool allowed = shielded_lane_change_allowed(obs, policy_->shield());
-        const agent::HybridAction a = policy_->act(obs.state, allowed, true, unused_rng, steps_to_decision(obs));
-        const double accel = shielded_accel_mps2(obs.state, a.accel_mps2, policy_->driving().longitudinal_shield,
-                                                 params.accel_lag_alpha);
-        const StepResult r = link.client().step(Action{accel, a.lane_change});
+        const DrivenAction driven = driver.choose(obs, actor);
+        const StepResult r = link.client().step(driven.sent);
+        counted.add(step_interventions(&driven, r));
         ret += r.reward;
         cost += r.cost;
         ++steps;
         lane_changes += r.lane_change_executed ? 1 : 0;
         if (r.terminated || r.truncated) {
           ++episodes_;
-          spdlog::info("episode {} (seed {}): {} steps, return {:.2f}, cost {:.0f}, {}, {} lane changes", episodes_,
-                       seed, steps, ret, cost, r.collided ? "collision" : "no collision", lane_changes);
+          spdlog::info("episode {} (seed {}): {} steps, return {:.2f}, cost {:.0f}, {}, {} lane changes ({} refused, "
+                       "{} masked), shield capped {} steps (mean cut {:.2f} m/s^2)", episodes_, seed, steps, ret, cost,
+                       r.collided ? "collision" : "no collision", lane_changes, counted.lane_changes_refused,
+                       counted.lane_changes_masked, counted.shield_capped_steps, counted.shield_cut_mean_mps2());
           return;
         }
         obs = r;

@@ -1,4 +1,4 @@
-# agent_core: the learner (networks, PASAC / PASAC-PIDLag, PID Lagrangian, replay, checkpoints).
+# agent_core: the learner (networks, PASAC / PASAC-PIDLag / -Lag / -Penalty, Lagrange multipliers, replay, checkpoints).
 find_library(OPENBLAS_LIBRARY NAMES openblas PATHS /usr/lib/x86_64-linux-gnu/openblas-pthread /usr/lib/x86_64-linux-gnu)
 if(NOT OPENBLAS_LIBRARY)
   message(FATAL_ERROR "OpenBLAS not found: install libopenblas-dev")
@@ -7,6 +7,7 @@ endif()
 add_library(agent_core STATIC
   pasac_config.cpp
   pid_lagrangian.cpp
+  lagrange_multiplier.cpp
   replay_buffer.cpp
   binary_io.cpp
   policy.cpp

@@ -48,12 +48,17 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   put_version5_fields(w, c.longitudinal_shield, c.accel_lag_alpha);
   w.put(static_cast<std::uint32_t>(c.lane_change_head_loss));
   w.put(c.action_smoothness_weight);
+  w.put(c.pid.lambda_max);
+  w.put(c.lag.lambda_lr);
+  w.put(c.penalty.lambda);
 }
 
 PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
   PasacConfig c;
   const auto algorithm = r.get<std::uint32_t>("algorithm");
-  if (algorithm > 1) throw CheckpointError("unknown algorithm code " + std::to_string(algorithm));
+  if (algorithm > 3 || (version < 8 && algorithm > 1))
+    throw CheckpointError("unknown algorithm code " + std::to_string(algorithm) + " in a version-" +
+                          std::to_string(version) + " checkpoint");
   c.algorithm = static_cast<Algorithm>(algorithm);
   c.state_dim = r.get<std::int32_t>("state_dim");
   for (double* x : {&c.gamma, &c.alpha, &c.actor_lr, &c.critic_lr, &c.adam_beta1, &c.adam_beta2, &c.adam_eps}) *x = r.get<double>("hyperparameter");
@@ -88,6 +93,11 @@ PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
     c.lane_change_head_loss = static_cast<LaneChangeHeadLoss>(loss);
   }
   if (version >= 7) c.action_smoothness_weight = r.get<double>("action_smoothness_weight");
+  if (version >= 8) {
+    c.pid.lambda_max = r.get<double>("pid lambda_max");
+    c.lag.lambda_lr = r.get<double>("lag lambda_lr");
+    c.penalty.lambda = r.get<double>("penalty lambda");
+  }
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {
@@ -180,6 +190,11 @@ void PasacAgent::write_state(BinaryWriter& w, bool include_buffer) const {
   w.put(pid.p_ema);
   w.put(static_cast<std::uint32_t>(pid.d_history.size()));
   for (double x : pid.d_history) w.put(x);
+  const LagrangeState& lag = lagrange_.state();
+  w.put(lag.lambda);
+  w.put(lag.first_moment);
+  w.put(lag.second_moment);
+  w.put(lag.steps);
   w.put(static_cast<std::uint32_t>(jc_window_.size()));
   for (double x : jc_window_) w.put(x);
   w.put(env_steps_);
@@ -228,8 +243,17 @@ void PasacAgent::read_state(BinaryReader& r, const std::string& path, std::uint3
   } else if (pid.updates > 0) {
     pid.p_ema = pid.previous_jc - config_.pid.cost_limit;  // the error of the last update: p before smoothing existed
   }
+  LagrangeState lag;  // before version 8 (no Lag runs): the fresh state
+  lag.lambda = config_.pid.lambda_init;
+  if (version >= 8) {
+    lag.lambda = r.get<double>("lag lambda");
+    lag.first_moment = r.get<double>("lag Adam first moment");
+    lag.second_moment = r.get<double>("lag Adam second moment");
+    lag.steps = r.get<std::uint64_t>("lag Adam steps");
+  }
   try {
     pid_.set_state(pid);
+    lagrange_.set_state(lag);
   } catch (const std::invalid_argument& e) {
     throw CheckpointError(path + ": " + e.what());
   }

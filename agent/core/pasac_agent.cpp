@@ -28,6 +28,7 @@ PasacAgent::PasacAgent(const PasacConfig& config, std::vector<double> state_low,
       learner_(config, init_rng_),
       buffer_(config.buffer_capacity, config.state_dim, stream_seed(config.seed, kReplayStream)),
       pid_(config.pid),
+      lagrange_(LagrangeSettings::of(config)),
       noise_rng_(stream_seed(config.seed, kNoiseStream)),
       act_rng_(stream_seed(config.seed, kActStream)) {
   if (normalizer_.size() != static_cast<std::size_t>(config.state_dim))
@@ -72,7 +73,10 @@ UpdateMetrics PasacAgent::update() {
   metrics.critic = learner_.critic_step(batch_, next_noise_);  // critics stepped, their targets averaged
   metrics.actor = learner_.compute_actor_grads(batch_, noise_, lambda());
   learner_.step_actor();
-  if (config_.uses_cost() && !jc_window_.empty()) pid_.update(jc());
+  if (!jc_window_.empty()) {
+    if (config_.algorithm == Algorithm::kPasacPidLag) pid_.update(jc());
+    if (config_.algorithm == Algorithm::kPasacLag) lagrange_.update(jc());
+  }
   ++grad_steps_;
   metrics.lambda = lambda();
   metrics.jc = jc();
@@ -86,6 +90,16 @@ void PasacAgent::record_episode_cost(double episode_cost) {
   jc_window_.push_back(episode_cost);
   while (jc_window_.size() > static_cast<std::size_t>(config_.jc_window_episodes)) jc_window_.pop_front();
   ++episodes_;
+}
+
+double PasacAgent::lambda() const {
+  switch (config_.algorithm) {
+    case Algorithm::kPasac: return 0.0;
+    case Algorithm::kPasacPidLag: return pid_.lambda();
+    case Algorithm::kPasacLag: return lagrange_.lambda();
+    case Algorithm::kPasacPenalty: return config_.penalty.lambda;
+  }
+  return 0.0;
 }
 
 double PasacAgent::jc() const {

@@ -1,5 +1,6 @@
 // PasacAgent: the learner of the `agent` process. Owns the networks (PasacLearner<float>), the replay
-// buffer, the observation scaling, the PID Lagrangian with its Jc window, the RNGs and step counters,
+// buffer, the observation scaling, the Lagrange multiplier (PID or gradient ascent) with its Jc window, the RNGs
+// and step counters,
 // and reads/writes checkpoints and exported policies. Not thread-safe: act from another thread through
 // a Policy copy refreshed with copy_policy_to().
 #pragma once
@@ -13,6 +14,7 @@
 
 #include "binary_io.hpp"
 #include "hybrid_policy.hpp"
+#include "lagrange_multiplier.hpp"
 #include "obs_normalizer.hpp"
 #include "pasac_config.hpp"
 #include "pasac_learner.hpp"
@@ -27,7 +29,7 @@ namespace lc::agent {
 struct UpdateMetrics {
   CriticStats critic;            // losses/qf1, qf2, qc and Q means
   ActorStats actor;              // losses/actor, L_r, L_c, log pi_c and discrete entropy
-  double lambda = 0.0;           // Lagrange multiplier after the step (PIDLag; 0 for PASAC)
+  double lambda = 0.0;           // Lagrange multiplier after the step (0 for PASAC)
   double jc = 0.0;               // Jc used for the lambda update (mean cost of the window)
   std::uint64_t grad_step = 0;   // gradient steps taken, including this one
 };
@@ -35,11 +37,13 @@ struct UpdateMetrics {
 class PasacAgent {
  public:
   // Version of the checkpoint file format.
-  static constexpr std::uint32_t kCheckpointVersion = 7;  // 2 adds the lane-change shield, 3 the ego's
+  static constexpr std::uint32_t kCheckpointVersion = 8;  // 2 adds the lane-change shield, 3 the ego's
                                                           // lane-change mode, 4 the PID smoothing and the
                                                           // phase input, 5 the longitudinal shield and the
                                                           // actuator lag, 6 the lane-change head's loss,
-                                                          // 7 the action smoothness weight; 1 to 6 still load
+                                                          // 7 the action smoothness weight, 8 lambda_max, the
+                                                          // Lag and Penalty settings and the Lag state;
+                                                          // 1 to 7 still load
 
   // A fresh agent; state_low/high (state_dim each) are the env spec's bounds used for scaling.
   // Throws std::invalid_argument on a bad config or bounds.
@@ -55,7 +59,7 @@ class PasacAgent {
   void observe(const Transition& transition);
   // True once the buffer holds at least one batch.
   bool can_update() const { return buffer_.size() >= config_.batch_size; }
-  // One gradient step: critics, actor, targets, then lambda (PIDLag, once an episode has finished).
+  // One gradient step: critics, actor, targets, then lambda (PIDLag and Lag, once an episode has finished).
   UpdateMetrics update();
   // Adds a finished episode's undiscounted cost to the Jc window (last jc_window_episodes episodes).
   void record_episode_cost(double episode_cost);
@@ -64,10 +68,13 @@ class PasacAgent {
   double jc() const;
   // Last episode costs, oldest first.
   const std::deque<double>& jc_window() const { return jc_window_; }
-  // Current Lagrange multiplier (0 for PASAC).
-  double lambda() const { return config_.uses_cost() ? pid_.lambda() : 0.0; }
-  // PID Lagrangian (state for logging).
+  // Current Lagrange multiplier: the PID's (PIDLag), the gradient-ascent one's (Lag), penalty.lambda (Penalty),
+  // 0 (PASAC).
+  double lambda() const;
+  // PID Lagrangian (state for logging; moves only for PIDLag).
   const PidLagrangian& pid() const { return pid_; }
+  // Gradient-ascent multiplier (state for logging; moves only for Lag).
+  const LagrangeMultiplier& lagrange() const { return lagrange_; }
 
   // Writes a checkpoint (format in README) atomically; the replay buffer too if include_buffer.
   void save_checkpoint(const std::string& path, bool include_buffer) const;
@@ -125,6 +132,7 @@ class PasacAgent {
   PasacLearner<float> learner_;        // networks and the gradient step
   ReplayBuffer buffer_;                // transitions
   PidLagrangian pid_;                  // lambda (PIDLag)
+  LagrangeMultiplier lagrange_;        // lambda (Lag)
   std::deque<double> jc_window_;       // last episode costs, oldest first
   Rng noise_rng_;                      // reparameterisation noise of the gradient steps
   Rng act_rng_;                        // action sampling and random actions

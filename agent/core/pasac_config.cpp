@@ -8,11 +8,20 @@ namespace lc::agent {
 Algorithm parse_algorithm(const std::string& name) {
   if (name == "pasac") return Algorithm::kPasac;
   if (name == "pasac_pidlag" || name == "pasac-pidlag") return Algorithm::kPasacPidLag;
-  throw std::invalid_argument("unknown algorithm '" + name + "' (expected pasac or pasac_pidlag)");
+  if (name == "pasac_lag" || name == "pasac-lag") return Algorithm::kPasacLag;
+  if (name == "pasac_penalty" || name == "pasac-penalty") return Algorithm::kPasacPenalty;
+  throw std::invalid_argument("unknown algorithm '" + name +
+                              "' (expected pasac, pasac_pidlag, pasac_lag or pasac_penalty)");
 }
 
 std::string algorithm_name(Algorithm algorithm) {
-  return algorithm == Algorithm::kPasac ? "pasac" : "pasac_pidlag";
+  switch (algorithm) {
+    case Algorithm::kPasac: return "pasac";
+    case Algorithm::kPasacPidLag: return "pasac_pidlag";
+    case Algorithm::kPasacLag: return "pasac_lag";
+    case Algorithm::kPasacPenalty: return "pasac_penalty";
+  }
+  return "unknown";
 }
 
 PidForm parse_pid_form(const std::string& name) {
@@ -83,7 +92,9 @@ bool finite(double x) { return std::isfinite(x); }
 }  // namespace
 
 void PasacConfig::validate() const {
-  require(algorithm == Algorithm::kPasac || algorithm == Algorithm::kPasacPidLag, "algorithm unknown");
+  require(algorithm == Algorithm::kPasac || algorithm == Algorithm::kPasacPidLag || algorithm == Algorithm::kPasacLag ||
+              algorithm == Algorithm::kPasacPenalty,
+          "algorithm unknown");
   require(state_dim > 0, "state_dim must be > 0");
   require(finite(gamma) && gamma >= 0 && gamma <= 1, "gamma must be in [0, 1]");
   require(finite(alpha) && alpha >= 0, "alpha must be finite and >= 0");
@@ -109,6 +120,14 @@ void PasacConfig::validate() const {
   require(finite(pid.kd) && pid.kd >= 0, "pid.kd must be finite and >= 0");
   require(finite(pid.cost_limit) && pid.cost_limit >= 0, "pid.cost_limit must be finite and >= 0");
   require(finite(pid.lambda_init) && pid.lambda_init >= 0, "pid.lambda_init must be finite and >= 0");
+  require(!std::isnan(pid.lambda_max) && pid.lambda_max >= 0,
+          "pid.lambda_max must be a number >= 0 (inf: unbounded), got " + std::to_string(pid.lambda_max));
+  require(pid.lambda_max >= pid.lambda_init, "pid.lambda_max (" + std::to_string(pid.lambda_max) +
+                                                 ") must be >= pid.lambda_init (" + std::to_string(pid.lambda_init) + ")");
+  require(finite(lag.lambda_lr) && lag.lambda_lr > 0,
+          "lag.lambda_lr must be a finite number > 0, got " + std::to_string(lag.lambda_lr));
+  require(finite(penalty.lambda) && penalty.lambda >= 0,
+          "penalty.lambda must be a finite number >= 0, got " + std::to_string(penalty.lambda));
   require(pid.form == PidForm::kPositional || pid.form == PidForm::kIncremental, "pid.form unknown");
   require(finite(pid.delta_p_ema_alpha) && pid.delta_p_ema_alpha >= 0 && pid.delta_p_ema_alpha < 1,
           "pid.delta_p_ema_alpha must be in [0, 1)");

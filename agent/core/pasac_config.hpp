@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -9,8 +10,10 @@ namespace lc::agent {
 
 // Which algorithm the learner runs.
 enum class Algorithm : std::uint32_t {
-  kPasac = 0,        // reward critics only
-  kPasacPidLag = 1,  // plus a cost critic and a PID Lagrange multiplier
+  kPasac = 0,         // reward critics only
+  kPasacPidLag = 1,   // plus a cost critic and a PID Lagrange multiplier
+  kPasacLag = 2,      // plus a cost critic and a Lagrange multiplier moved by Adam (gradient ascent)
+  kPasacPenalty = 3,  // plus a cost critic and a fixed multiplier (penalty.lambda)
 };
 
 // How the PID Lagrangian turns the constraint error into lambda.
@@ -37,9 +40,10 @@ enum class LaneChangeHeadLoss : std::uint32_t {
 // Env steps from one lane-change decision step to the next (lc::kDecisionPeriodSteps of the protocol).
 inline constexpr int kDecisionPeriodSteps = 10;
 
-// Parses "pasac" / "pasac_pidlag" (also "pasac-pidlag"); throws std::invalid_argument naming the value.
+// Parses "pasac" / "pasac_pidlag" / "pasac_lag" / "pasac_penalty" (also with "-" for "_"); throws
+// std::invalid_argument naming the value.
 Algorithm parse_algorithm(const std::string& name);
-// "pasac" or "pasac_pidlag".
+// "pasac", "pasac_pidlag", "pasac_lag" or "pasac_penalty".
 std::string algorithm_name(Algorithm algorithm);
 // Parses "positional" / "incremental"; throws std::invalid_argument naming the value.
 PidForm parse_pid_form(const std::string& name);
@@ -67,17 +71,33 @@ inline constexpr int kMaxEgoLaneChangeMode = 4095;
 // Throws std::invalid_argument naming a lane-change mode outside [0, kMaxEgoLaneChangeMode].
 void validate_ego_lane_change_mode(int mode);
 
-// Gains and limits of the PID Lagrangian.
+// pid.lambda_max of an unbounded multiplier.
+inline constexpr double kUnboundedLambda = std::numeric_limits<double>::infinity();
+
+// Gains and limits of the PID Lagrangian; cost_limit, lambda_init and lambda_max serve every Lagrangian method.
 struct PidConfig {
   double kp = 2e-6;            // proportional gain, lambda per unit cost
   double ki = 2e-7;            // integral gain, lambda per unit cost per update
   double kd = 1e-7;            // derivative gain, lambda per unit cost change
   double cost_limit = 0.0;     // d: allowed mean episode cost (undiscounted), cost units
   double lambda_init = 0.001;  // lambda before the first update (positional: also the initial I)
+  double lambda_max = kUnboundedLambda;  // upper bound of lambda (PIDLag after max(0, .), Lag after its Adam
+                                         // step), >= lambda_init; +infinity: unbounded (the paper)
   PidForm form = PidForm::kPositional;  // pid_form
   double delta_p_ema_alpha = 0.0;  // a_p in [0, 1): P uses p = a_p p + (1 - a_p) e (0: e itself)
   double delta_d_ema_alpha = 0.0;  // a_d in [0, 1): D uses c = a_d c + (1 - a_d) Jc (0: Jc itself)
   int d_delay_updates = 1;         // D = max(0, c - c of this many updates ago), updates, in [1, kMaxDDelayUpdates]
+};
+
+// The gradient-ascent multiplier of PASAC-Lag (lagrange_multiplier.hpp); it shares d, lambda_init and lambda_max
+// with the PID (PidConfig) and Adam's betas and eps with the networks.
+struct LagConfig {
+  double lambda_lr = 1e-4;  // Adam step size of lambda, lambda per update (gradient step), finite > 0
+};
+
+// The fixed multiplier of PASAC-Penalty.
+struct PenaltyConfig {
+  double lambda = 1.0;  // lambda of the actor loss (L_r + lambda L_c) / (1 + lambda), finite >= 0, never updated
 };
 
 // Longest D delay, updates (the PID keeps that many smoothed Jc values).
@@ -97,7 +117,7 @@ struct ShieldSettings {
 
 // The longitudinal safety layer (not in the paper): the commanded acceleration is capped so that the ego's speed
 // stays under the speed from which braking at brake_mps2 matches its leader's speed min_gap_m behind it
-// (app/longitudinal_shield.hpp). Applied to every action taken in training and evaluation, and kept with an
+// (app/driving/longitudinal_shield.hpp). Applied to every action taken in training and evaluation, and kept with an
 // exported policy.
 struct LongitudinalShieldSettings {
   bool enabled = false;      // longitudinal_shield: cap the acceleration when closing on the leader
@@ -144,7 +164,9 @@ struct PasacConfig {
   double action_smoothness_weight = 0.0;  // w of the actor's temporal smoothness term w mean (a(s) - a(s'))^2 over
                                         // the batch's non-terminal transitions, a = b + k tanh(mu) the deterministic
                                         // command, per (m/s^2)^2 >= 0 (0: none, the paper); training only
-  PidConfig pid;                        // PID Lagrangian (PASAC-PIDLag only)
+  PidConfig pid;                        // PID Lagrangian (PASAC-PIDLag; d, lambda_init, lambda_max also PASAC-Lag)
+  LagConfig lag;                        // gradient-ascent multiplier (PASAC-Lag only)
+  PenaltyConfig penalty;                // fixed multiplier (PASAC-Penalty only)
   ShieldSettings lane_change_shield;    // lane-change shield (off: the paper)
   int ego_lane_change_mode = 0;         // env.ego_lane_change_mode: the ego's SUMO lane-change mode sent with
                                         // every reset, in [0, 4095]; kept with checkpoints and the exported policy
@@ -156,8 +178,8 @@ struct PasacConfig {
 
   // Throws std::invalid_argument naming the first field that is out of range or non-finite.
   void validate() const;
-  // True for PASAC-PIDLag.
-  bool uses_cost() const { return algorithm == Algorithm::kPasacPidLag; }
+  // True for the algorithms with a cost critic and a multiplier: PASAC-PIDLag, PASAC-Lag and PASAC-Penalty.
+  bool uses_cost() const { return algorithm != Algorithm::kPasac; }
   // Network input width besides the action: state_dim plus the phase input's width.
   int input_dim() const { return state_dim + phase_input_width(phase_input); }
   // Actor layer sizes {input_dim, actor_hidden..., 4} (mean, log-std, 2 logits).

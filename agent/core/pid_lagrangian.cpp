@@ -44,6 +44,7 @@ double PidLagrangian::update(double jc) {
     state_.integral += error;
     state_.lambda = std::max(0.0, state_.lambda + config_.kp * state_.p_ema + config_.ki * state_.integral + config_.kd * derivative);
   }
+  state_.lambda = std::min(config_.lambda_max, state_.lambda);  // the integral is not clamped (as OmniSafe's penalty_max)
   state_.previous_jc = smoothed;
   ++state_.updates;
   return state_.lambda;

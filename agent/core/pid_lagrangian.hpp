@@ -16,7 +16,7 @@ struct PidState {
   double p_ema = 0.0;     // smoothed error p of the P term (e itself when delta_p_ema_alpha = 0; 0 before the first)
   std::vector<double> d_history;  // the smoothed Jc of the updates before previous_jc, oldest first, at most
                                   // d_delay_updates - 1 values (empty with the default delay of 1)
-  double lambda = 0.0;    // current multiplier, >= 0
+  double lambda = 0.0;    // current multiplier, in [0, lambda_max]
   std::uint64_t updates = 0;  // update() calls so far
 };
 
@@ -30,7 +30,7 @@ class PidLagrangian {
   //   oldest one kept while fewer updates have run; 0 before the first):
   //   positional:  I = max(0, I + Ki e);  lambda = max(0, Kp p + I + Kd max(0, D))
   //   incremental: I += e;  lambda = max(0, lambda + Kp p + Ki I + Kd D)
-  // With the defaults (a_p = a_d = 0, delay 1) p = e and D = jc - previous jc.
+  // then lambda = min(lambda, lambda_max) (I is not clamped). With the defaults (a_p = a_d = 0, delay 1) p = e and D = jc - previous jc.
   double update(double jc);
 
   // Current multiplier.

@@ -8,10 +8,13 @@
 
 With gymnasium importable, LaneChangeEnv is a gymnasium.Env, the spaces are gymnasium.spaces and the
 id "LaneChange-v0" is registered (gymnasium.make("LaneChange-v0", bridge="127.0.0.1:9100")).
+LaneChangeVectorEnv (gymnasium >= 1.1 when gymnasium is installed) takes autoreset_mode=AutoresetMode.*.
 """
 from .env import LaneChangeEnv
+from .gym_compat import MIN_VECTOR_GYMNASIUM, AutoresetMode, GymnasiumVersionError
 from .messages import RESET_OPTIONS
 from .protocol import PROTOCOL_VERSION, BridgeConnection, BridgeError
+from .rendering import RENDER_MODES, RenderModeError
 from .safe_env import SafeLaneChangeEnv
 from .spaces import HAVE_GYMNASIUM
 from .vector_env import LaneChangeVectorEnv
@@ -19,8 +22,9 @@ from .vector_env import LaneChangeVectorEnv
 __version__ = "0.1.0"
 ENV_ID = "LaneChange-v0"  # the gymnasium id of LaneChangeEnv
 
-__all__ = ["BridgeConnection", "BridgeError", "ENV_ID", "HAVE_GYMNASIUM", "LaneChangeEnv", "LaneChangeVectorEnv",
-           "PROTOCOL_VERSION", "RESET_OPTIONS", "SafeLaneChangeEnv"]
+__all__ = ["AutoresetMode", "BridgeConnection", "BridgeError", "ENV_ID", "GymnasiumVersionError", "HAVE_GYMNASIUM",
+           "LaneChangeEnv", "LaneChangeVectorEnv", "MIN_VECTOR_GYMNASIUM", "PROTOCOL_VERSION", "RENDER_MODES",
+           "RESET_OPTIONS", "RenderModeError", "SafeLaneChangeEnv"]
 
 if HAVE_GYMNASIUM:
     import gymnasium as _gym

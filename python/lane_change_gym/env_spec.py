@@ -59,3 +59,8 @@ def box_action_space(spec):
     """Box([accel_low, -1], [accel_high, 1]) in float32: x[0] is accel (m/s^2), x[1] > 0 asks a lane change."""
     return spaces.Box(np.asarray([spec["accel_low"], -1.0], dtype=np.float32),
                       np.asarray([spec["accel_high"], 1.0], dtype=np.float32), dtype=np.float32)
+
+
+def differing_fields(spec, other):
+    """The fields the spaces and infos are built from that differ between two specs (list of names)."""
+    return [key for key in _REQUIRED_KEYS if spec.get(key) != other.get(key)]

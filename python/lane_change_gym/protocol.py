@@ -2,9 +2,11 @@
 import json
 import socket
 import struct
+import weakref
 
 PROTOCOL_VERSION = 1  # the protocol version this package speaks
 MAX_FRAME_BYTES = 1 << 20  # largest payload either side may send, bytes (1 MiB)
+_OPEN = weakref.WeakSet()  # this process's connections that completed the handshake and are still open
 
 
 class BridgeError(RuntimeError):
@@ -43,6 +45,7 @@ class BridgeConnection:
     """One TCP connection to a traci_bridge; the hello handshake runs on construction.
 
     Requests can be split into send() and receive() so that several connections work at once.
+    open_to(address) finds one of this process's open connections to a bridge.
     """
 
     def __init__(self, host="127.0.0.1", port=9100, timeout_s=120.0, client="lane_change_gym"):
@@ -59,6 +62,15 @@ class BridgeConnection:
             self._drop()
             raise BridgeError("bad_reply", f"the hello reply of {self.address} has no spec object")
         self.spec = reply["spec"]  # the environment spec sent in the hello reply (dict)
+        _OPEN.add(self)
+
+    @staticmethod
+    def open_to(address):
+        """An open connection of this process to the bridge at address ("host:port" as given), or None."""
+        for connection in list(_OPEN):
+            if connection.address == address and connection.connected:
+                return connection
+        return None
 
     @property
     def connected(self):
@@ -133,6 +145,7 @@ class BridgeConnection:
         self._drop()
 
     def _drop(self):
+        _OPEN.discard(self)
         if self._sock is not None:
             try:
                 self._sock.close()

@@ -1,46 +1,24 @@
-"""LaneChangeVectorEnv: several bridges stepped together, in the Gymnasium VectorEnv form."""
-from collections.abc import Mapping
-
+"""LaneChangeVectorEnv: several bridges stepped together, in the Gymnasium (>= 1.1) VectorEnv form."""
 import numpy as np
 
-from . import messages, spaces
+from . import batching, gym_compat, messages, spaces
 from .env import LaneChangeEnv
-from .protocol import BridgeError
+from .gym_compat import AutoresetMode
+from .protocol import BridgeError, parse_address
+from .rendering import RENDER_MODES
 
 try:
     import gymnasium.vector as _gym_vector
 except ImportError:  # gymnasium is optional
     _gym_vector = None
 
-_Base = _gym_vector.VectorEnv if _gym_vector is not None else object  # gymnasium's VectorEnv when present
+# gymnasium's VectorEnv when a gymnasium with autoreset modes (>= 1.1) is importable; older ones are refused
+_Base = _gym_vector.VectorEnv if hasattr(_gym_vector, "AutoresetMode") else object
+_OFFERED_MODES = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)  # autoreset modes this class implements
 
 
 def _sub_env_error(index, env, error):
     return BridgeError(error.code, f"sub-environment {index} ({env.bridge_address}): {error.message}")
-
-
-def _add_info(infos, info, index, num_envs):
-    """Puts sub-environment index's info into the batched infos (gymnasium's layout: arrays + '_key' masks)."""
-    for key, value in info.items():
-        if isinstance(value, dict):
-            nested = infos.get(key, {})
-            infos[key] = _add_info(nested, value, index, num_envs)
-        else:
-            if key not in infos:
-                if isinstance(value, (bool, np.bool_)):
-                    infos[key] = np.zeros(num_envs, dtype=bool)
-                elif isinstance(value, (int, np.integer)):
-                    infos[key] = np.zeros(num_envs, dtype=np.int64)
-                elif isinstance(value, (float, np.floating)):
-                    infos[key] = np.zeros(num_envs, dtype=np.float64)
-                else:
-                    infos[key] = np.full(num_envs, None, dtype=object)
-            elif infos[key].dtype == np.int64 and isinstance(value, (float, np.floating)):
-                infos[key] = infos[key].astype(np.float64)  # ints came first, then a float
-            infos[key][index] = value
-        mask = infos.setdefault("_" + key, np.zeros(num_envs, dtype=bool))
-        mask[index] = True
-    return infos
 
 
 class LaneChangeVectorEnv(_Base):
@@ -49,20 +27,38 @@ class LaneChangeVectorEnv(_Base):
     Batched: obs (num_envs, 10) float32, rewards (num_envs,) float64, terminated / truncated (num_envs,)
     bool, infos a dict of arrays (with '_key' masks), actions {"lane_change": (num_envs,) ints,
     "accel": (num_envs,) or (num_envs, 1) floats} or a list of per-environment action dicts (with
-    action_format="box": a (num_envs, 2) array). Keyword arguments go to every LaneChangeEnv.
-    Autoreset (same step): when sub-environment i ends, it is reset within the same step() call; obs[i] is
-    then the new episode's first observation, rewards/terminated/truncated[i] are those of the final step,
-    and infos["final_obs"][i] / infos["final_info"] hold the final step's observation and info (masks
-    infos["_final_obs"], infos["_final_info"]). The automatic reset uses the options of the last reset()
-    call and a seed drawn from that sub-environment's np_random.
+    action_format="box": a (num_envs, 2) array). Keyword arguments other than autoreset_mode go to every
+    LaneChangeEnv.
+
+    autoreset_mode (also in metadata["autoreset_mode"]; an AutoresetMode, its value or its name):
+    - AutoresetMode.NEXT_STEP (the default, as gymnasium's): the step on which sub-environment i ends
+      returns its final observation and info as they are; the next step() resets it instead of stepping it
+      (its action is ignored) and returns the reset observation and info, reward 0, terminated and
+      truncated False.
+    - AutoresetMode.SAME_STEP: sub-environment i is reset within the step() it ends on; obs[i] and the
+      infos are then the new episode's first, rewards/terminated/truncated[i] those of the final step, and
+      infos["final_obs"][i] / infos["final_info"] the final step's observation and info (masks
+      infos["_final_obs"], infos["_final_info"]).
+    An automatic reset uses the options of the last reset() call and a seed drawn from that
+    sub-environment's np_random.
     """
 
-    metadata = {"render_modes": [], "autoreset_mode": "same_step"}  # see the class docstring
+    metadata = {"render_modes": list(RENDER_MODES), "autoreset_mode": AutoresetMode.NEXT_STEP}  # per instance
 
-    def __init__(self, bridges, **env_kwargs):
+    def __init__(self, bridges, *, autoreset_mode=AutoresetMode.NEXT_STEP, **env_kwargs):
+        gym_compat.require_vector_gymnasium()
+        mode = gym_compat.autoreset_mode(autoreset_mode)
+        if mode not in _OFFERED_MODES:
+            raise ValueError(f"autoreset_mode {mode} is not offered; use AutoresetMode.NEXT_STEP or "
+                             f"AutoresetMode.SAME_STEP")
         bridges = list(bridges)
         if not bridges:
             raise ValueError("LaneChangeVectorEnv needs at least one bridge address")
+        addresses = [parse_address(b) for b in bridges]
+        for index, address in enumerate(addresses):
+            if address in addresses[:index]:
+                raise ValueError(f"bridge {address[0]}:{address[1]} is listed twice (sub-environments "
+                                 f"{addresses.index(address)} and {index}); a bridge serves one client at a time")
         self.envs = []  # the sub-environments, one per bridge (LaneChangeEnv)
         try:
             for bridge in bridges:
@@ -77,17 +73,18 @@ class LaneChangeVectorEnv(_Base):
                 self.close()
                 raise ValueError(f"bridge {env.bridge_address} (sub-environment {index}) serves other spaces "
                                  f"than {first.bridge_address}")
-        if hasattr(_gym_vector, "AutoresetMode"):  # gymnasium >= 1.0 names the mode with an enum
-            self.metadata = dict(self.metadata, autoreset_mode=_gym_vector.AutoresetMode.SAME_STEP)
+        self.autoreset_mode = mode  # the AutoresetMode in use (see the class docstring)
+        self.metadata = dict(self.metadata, autoreset_mode=mode)  # render_modes, autoreset_mode
         self.num_envs = len(self.envs)  # number of sub-environments
         self.bridge_spec = first.bridge_spec  # the spec the bridges sent (dict)
         self.single_observation_space = first.observation_space  # one sub-environment's observation space
         self.single_action_space = first.action_space  # one sub-environment's action space
         self.observation_space = spaces.batch_space(first.observation_space, self.num_envs)  # batched obs
         self.action_space = spaces.batch_space(first.action_space, self.num_envs)  # batched actions
-        self.render_mode = None  # no rendering
+        self.render_mode = first.render_mode  # None: nothing is rendered
         self.closed = False  # True after close()
         self._options = None  # options of the last reset(), used by automatic resets
+        self._needs_reset = np.zeros(self.num_envs, dtype=bool)  # ended, not reset yet
 
     def reset(self, *, seed=None, options=None):
         """Resets every sub-environment; seed s seeds sub-environment i with s + i (or pass a list of seeds)."""
@@ -102,42 +99,64 @@ class LaneChangeVectorEnv(_Base):
                 messages.check_seed(s)
             messages.reset_request(0, dict(env.default_options, **(options or {})))
         self._options = dict(options) if options else None
-        sent = self._send_all(range(self.num_envs), lambda i: self.envs[i]._send_reset(seeds[i], self._options))
-        results = self._gather(sent, lambda env: env._receive_reset())
+        results, error = self._exchange(range(self.num_envs),
+                                        lambda i: self.envs[i]._send_reset(seeds[i], self._options),
+                                        lambda i: self.envs[i]._receive_reset())
+        for i, result in enumerate(results):
+            if result is not None:
+                self._needs_reset[i] = False
+        if error is not None:
+            raise error
         infos = {}
         for i, (_, info) in enumerate(results):
-            _add_info(infos, info, i, self.num_envs)
+            batching.add_info(infos, info, i, self.num_envs)
         return np.stack([obs for obs, _ in results]), infos
 
     def step(self, actions):
         """One 0.1 s step of every sub-environment; returns (obs, rewards, terminated, truncated, infos)."""
-        requests = [env._step_request(a) for env, a in zip(self.envs, self._split_actions(actions))]  # all checked
-        sent = self._send_all(range(self.num_envs), lambda i: self.envs[i]._connection.send(requests[i]))
-        results = self._gather(sent, lambda env: env._receive_step())
-        obs = np.stack([r[0] for r in results])
-        rewards = np.array([r[1] for r in results], dtype=np.float64)
-        terminated = np.array([r[3] for r in results], dtype=bool)
-        truncated = np.array([r[4] for r in results], dtype=bool)
-        step_infos = [r[5] for r in results]
-        ended = [i for i in range(self.num_envs) if terminated[i] or truncated[i]]
+        n = self.num_envs
+        split = batching.split_actions(actions, n, self.envs[0].action_format)
+        requests = [env._step_request(a) for env, a in zip(self.envs, split)]  # all checked before sending
+        resetting = self._needs_reset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP \
+            else np.zeros(n, dtype=bool)
+
+        def send(i):
+            if resetting[i]:
+                self.envs[i]._send_reset(None, self._options)
+            else:
+                self.envs[i]._send_request(requests[i])
+
+        def receive(i):
+            return self.envs[i]._receive_reset() if resetting[i] else self.envs[i]._receive_step()
+
+        results, error = self._exchange(range(n), send, receive)
+        obs = np.zeros((n, *self.single_observation_space.shape), dtype=self.single_observation_space.dtype)
+        rewards = np.zeros(n, dtype=np.float64)
+        terminated = np.zeros(n, dtype=bool)
+        truncated = np.zeros(n, dtype=bool)
+        step_infos = [None] * n
+        for i, result in enumerate(results):
+            if result is None:
+                continue  # an error: this sub-environment's episode is as it was
+            if resetting[i]:  # NEXT_STEP: the reset step has reward 0 and neither flag
+                obs[i], step_infos[i] = result
+                self._needs_reset[i] = False
+            else:
+                obs[i], rewards[i], _, terminated[i], truncated[i], step_infos[i] = result
+                self._needs_reset[i] = terminated[i] or truncated[i]
         infos = {}
-        if ended:
-            sent = self._send_all(ended, lambda i: self.envs[i]._send_reset(None, self._options))
-            resets = self._gather(sent, lambda env: env._receive_reset())
-            final_obs = np.full(self.num_envs, None, dtype=object)
-            final_info = {}
-            for i, (reset_obs, reset_info) in zip(ended, resets):
-                final_obs[i] = obs[i].copy()
-                _add_info(final_info, step_infos[i], i, self.num_envs)
-                obs[i] = reset_obs
-                step_infos[i] = reset_info  # the new episode's info, as gymnasium's same-step autoreset
-            infos["final_obs"] = final_obs
-            infos["_final_obs"] = np.array([x is not None for x in final_obs])
-            infos["final_info"] = final_info
-            infos["_final_info"] = infos["_final_obs"].copy()
+        if self.autoreset_mode == AutoresetMode.SAME_STEP:
+            reset_error = self._reset_ended_now(obs, step_infos, infos)
+            error = error or reset_error
+        if error is not None:
+            raise error
         for i, info in enumerate(step_infos):
-            _add_info(infos, info, i, self.num_envs)
+            batching.add_info(infos, info, i, n)
         return obs, rewards, terminated, truncated, infos
+
+    def render(self):
+        """Nothing is rendered (render_mode is None): returns None."""
+        return None
 
     def close(self, **kwargs):
         """Closes every sub-environment's connection; safe to call more than once."""
@@ -145,62 +164,52 @@ class LaneChangeVectorEnv(_Base):
             env.close()
         self.closed = True
 
-    def _split_actions(self, actions):
-        if isinstance(actions, (list, tuple)):
-            if len(actions) != self.num_envs:
-                raise ValueError(f"step: {len(actions)} actions for {self.num_envs} sub-environments")
-            return list(actions)
-        if actions is None:
-            return [None] * self.num_envs
-        if self.envs[0].action_format == "box":
-            actions = np.asarray(actions)
-            if actions.shape != (self.num_envs, 2):
-                raise ValueError(f"step: box actions must have shape ({self.num_envs}, 2), got {actions.shape}")
-            return list(actions)
-        if not isinstance(actions, Mapping) or "lane_change" not in actions or "accel" not in actions:
-            raise ValueError("step: actions must be {'lane_change': (num_envs,), 'accel': (num_envs,) or "
-                             "(num_envs, 1)} or a list of per-environment action dicts")
-        lane_change = np.asarray(actions["lane_change"]).reshape(-1)
-        accel = np.asarray(actions["accel"])
-        if lane_change.shape != (self.num_envs,):
-            raise ValueError(f"step: actions['lane_change'] must have {self.num_envs} values, got shape "
-                             f"{np.shape(actions['lane_change'])}")
-        if accel.shape not in ((self.num_envs,), (self.num_envs, 1)):
-            raise ValueError(f"step: actions['accel'] must have shape ({self.num_envs},) or ({self.num_envs}, 1),"
-                             f" got {accel.shape}")
-        accel = accel.reshape(self.num_envs)
-        return [{"lane_change": lane_change[i], "accel": accel[i]} for i in range(self.num_envs)]
+    def _reset_ended_now(self, obs, step_infos, infos):
+        """SAME_STEP: resets the sub-environments that just ended, moving their final observation and info to
+        infos["final_obs"] / infos["final_info"]; returns the first error (or None)."""
+        ended = [i for i in range(self.num_envs) if self._needs_reset[i] and step_infos[i] is not None]
+        if not ended:
+            return None
+        resets, error = self._exchange(ended, lambda i: self.envs[i]._send_reset(None, self._options),
+                                       lambda i: self.envs[i]._receive_reset())
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        final_info = {}
+        for i, result in zip(ended, resets):
+            if result is None:
+                continue  # the reset failed: the sub-environment still needs one
+            final_obs[i] = obs[i].copy()
+            batching.add_info(final_info, step_infos[i], i, self.num_envs)
+            obs[i], step_infos[i] = result
+            self._needs_reset[i] = False
+        infos["final_obs"] = final_obs
+        infos["_final_obs"] = np.array([x is not None for x in final_obs])
+        infos["final_info"] = final_info
+        infos["_final_info"] = infos["_final_obs"].copy()
+        return error
 
-    def _send_all(self, indices, send):
-        """Sends one request per listed sub-environment; on a failure reads the replies of those already
-        sent (so every connection stays in step) and raises, naming the sub-environment."""
-        sent = []
+    def _exchange(self, indices, send, receive):
+        """Sends one request per listed sub-environment, then reads the replies of those sent, so that every
+        connection stays in step whatever fails. Returns (results in the order of indices, None where that
+        sub-environment failed; the first failure as a BridgeError naming its sub-environment, or None)."""
+        indices = list(indices)
+        failed = {}
         for i in indices:
             try:
                 send(i)
             except BridgeError as e:
-                try:
-                    self._gather(sent, lambda env: env._connection.receive())
-                except BridgeError:
-                    pass
-                raise _sub_env_error(i, self.envs[i], e) from e
-            sent.append(i)
-        return sent
-
-    def _gather(self, indices, receive):
-        """Reads one reply per listed sub-environment (all of them, even after an error), then raises the
-        first error, naming its sub-environment."""
-        results, first_error = [], None
+                failed[i] = e
+        results = []
         for i in indices:
-            try:
-                results.append(receive(self.envs[i]))
-            except BridgeError as e:
+            if i in failed:
                 results.append(None)
-                if first_error is None:
-                    first_error = _sub_env_error(i, self.envs[i], e)
-        if first_error is not None:
-            raise first_error
-        return results
+                continue
+            try:
+                results.append(receive(i))
+            except BridgeError as e:
+                failed[i] = e
+                results.append(None)
+        first = min(failed) if failed else None
+        return results, None if first is None else _sub_env_error(first, self.envs[first], failed[first])
 
     def __enter__(self):
         return self

@@ -5,6 +5,7 @@ add_executable(agent_core_tests
   nn_test.cpp
   float_kernels_test.cpp
   pid_lagrangian_test.cpp
+  lagrange_multiplier_test.cpp
   phase_input_test.cpp
   replay_buffer_test.cpp
   checkpoint_test.cpp
@@ -16,6 +17,17 @@ gtest_discover_tests(agent_core_tests TEST_PREFIX "agent.")
 add_executable(agent_learning_tests learning_test.cpp)
 target_link_libraries(agent_learning_tests PRIVATE agent_core GTest::gtest_main project_warnings)
 gtest_discover_tests(agent_learning_tests TEST_PREFIX "agent." PROPERTIES LABELS learning TIMEOUT 240)
+
+# The cost algorithms on a small constrained task: PIDLag and Lag hold the episode cost at its limit, the PID's
+# ratchet at d = 0, a larger fixed penalty costs less.
+add_executable(agent_constrained_learning_tests constrained_learning_test.cpp)
+target_link_libraries(agent_constrained_learning_tests PRIVATE agent_core GTest::gtest_main project_warnings)
+gtest_discover_tests(agent_constrained_learning_tests TEST_PREFIX "agent." PROPERTIES LABELS learning TIMEOUT 240)
+
+# The multipliers' keys of the agent program's config (links the program's library).
+add_executable(agent_lagrangian_config_tests lagrangian_config_test.cpp)
+target_link_libraries(agent_lagrangian_config_tests PRIVATE agent_app GTest::gtest_main project_warnings)
+gtest_discover_tests(agent_lagrangian_config_tests TEST_PREFIX "agent.")
 
 # Counts heap allocations inside gradient steps (interposes malloc: its own executable).
 add_executable(agent_no_allocation_tests no_allocation_test.cpp)

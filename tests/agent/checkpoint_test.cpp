@@ -1,5 +1,5 @@
-// Checkpoints: round trip, refusal of corrupt / truncated / mismatched files, resume == straight run,
-// exported policy.
+// Checkpoints: round trip, refusal of corrupt / truncated / mismatched files, resume == straight run (PIDLag and
+// Lag), files of every earlier version, exported policy.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -50,6 +50,10 @@ void expect_same_state(const PasacAgent& a, const PasacAgent& b) {
   EXPECT_EQ(a.pid().state().p_ema, b.pid().state().p_ema);
   EXPECT_EQ(a.pid().state().d_history, b.pid().state().d_history);
   EXPECT_EQ(a.pid().state().updates, b.pid().state().updates);
+  EXPECT_EQ(a.lagrange().state().lambda, b.lagrange().state().lambda);
+  EXPECT_EQ(a.lagrange().state().first_moment, b.lagrange().state().first_moment);
+  EXPECT_EQ(a.lagrange().state().second_moment, b.lagrange().state().second_moment);
+  EXPECT_EQ(a.lagrange().state().steps, b.lagrange().state().steps);
   EXPECT_EQ(a.jc_window(), b.jc_window());
   EXPECT_EQ(a.env_steps(), b.env_steps());
   EXPECT_EQ(a.grad_steps(), b.grad_steps());
@@ -137,7 +141,7 @@ TEST_F(CorruptFile, TruncatedFileIsRefused) {
 TEST_F(CorruptFile, OtherVersionIsRefused) {
   bytes[8] = static_cast<char>(bytes[8] + 1);
   write_bytes(path, bytes);
-  EXPECT_NE(load_error().find("unsupported version 8"), std::string::npos) << load_error();
+  EXPECT_NE(load_error().find("unsupported version 9"), std::string::npos) << load_error();
 }
 
 TEST_F(CorruptFile, WrongMagicIsRefused) {
@@ -243,6 +247,12 @@ constexpr std::size_t kVersion5Bytes = 1 + 8 + 8 + 8;
 constexpr std::size_t kVersion6CheckpointBytes = 4;
 // Bytes version 7 adds after the version-6 config fields of a checkpoint: the action smoothness weight (f64).
 constexpr std::size_t kVersion7CheckpointBytes = 8;
+// Bytes version 8 adds after the version-7 config fields of a checkpoint: pid.lambda_max, lag.lambda_lr and
+// penalty.lambda (f64 each).
+constexpr std::size_t kVersion8ConfigBytes = 3 * 8;
+// Bytes version 8 adds after the PID state of a checkpoint: the Lag state, lambda and Adam's moments (f64) and its
+// step count (u64).
+constexpr std::size_t kVersion8StateBytes = 4 * 8;
 
 // A container rewritten as an older `version` without its last `drop` payload bytes (the fields later
 // versions added).
@@ -310,18 +320,46 @@ std::size_t mode_offset(const PasacConfig& c) {
          5 * 8 + 4 + 4 + 8 + (1 + 8 + 8 + 1);
 }
 
-// A checkpoint payload of `agent` without the fields versions 4 to 7 added: the 24 + kVersion5Bytes +
-// kVersion6CheckpointBytes + kVersion7CheckpointBytes bytes after the ego's lane-change mode (PID smoothing, phase
-// input; longitudinal shield, lag; the lane-change head's loss; the smoothness weight) and, after the PID state,
-// p_ema and the D history, which the Jc window, the counters, the RNGs and the buffer (if saved with it) follow.
-std::string without_version4_fields(const std::string& payload, const PasacAgent& agent, bool with_buffer) {
+// Bytes at the end of a checkpoint payload of `agent` after the PID state (versions 1 to 7) or the Lag state
+// (version 8): the Jc window, the counters, the RNGs, the buffer flag and the buffer (if saved with it).
+std::size_t tail_bytes(const PasacAgent& agent, bool with_buffer) {
+  const auto& buffer = agent.buffer();
+  std::size_t tail = 4 + 8 * agent.jc_window().size() + 3 * 8 + 3 * 4 * 8 + 1;
+  if (with_buffer) tail += 8 + 8 + 8 + static_cast<std::size_t>(buffer.size() * (buffer.stride() * 4 + 4));
+  return tail;
+}
+
+// A checkpoint payload of `agent` without the fields version 8 added: the kVersion8ConfigBytes after the version-7
+// config field and the Lag state after the PID state.
+std::string without_version8_fields(const std::string& payload, const PasacAgent& agent, bool with_buffer) {
+  const std::size_t config_at =
+      mode_offset(agent.config()) + 4 + 24 + kVersion5Bytes + kVersion6CheckpointBytes + kVersion7CheckpointBytes;
+  double lambda_max = -1.0, lambda_lr = -1.0;
+  std::memcpy(&lambda_max, payload.data() + config_at, 8);
+  std::memcpy(&lambda_lr, payload.data() + config_at + 8, 8);
+  EXPECT_EQ(lambda_max, agent.config().pid.lambda_max) << "the version-8 config fields are not where expected";
+  EXPECT_EQ(lambda_lr, agent.config().lag.lambda_lr) << "the version-8 config fields are not where expected";
+  const std::size_t state_at = payload.size() - tail_bytes(agent, with_buffer) - kVersion8StateBytes;
+  double lambda = -1.0;
+  std::memcpy(&lambda, payload.data() + state_at, 8);
+  EXPECT_EQ(lambda, agent.lagrange().lambda()) << "the Lag state is not where expected";
+  return payload.substr(0, config_at) +
+         payload.substr(config_at + kVersion8ConfigBytes, state_at - config_at - kVersion8ConfigBytes) +
+         payload.substr(state_at + kVersion8StateBytes);
+}
+
+// A checkpoint payload of `agent` without the fields versions 4 to 8 added: those of version 8, then the 24 +
+// kVersion5Bytes + kVersion6CheckpointBytes + kVersion7CheckpointBytes bytes after the ego's lane-change mode (PID
+// smoothing, phase input; longitudinal shield, lag; the lane-change head's loss; the smoothness weight) and, after
+// the PID state, p_ema and the D history, which the Jc window, the counters, the RNGs and the buffer (if saved with
+// it) follow.
+std::string without_version4_fields(const std::string& v8_payload, const PasacAgent& agent, bool with_buffer) {
+  const std::string payload = without_version8_fields(v8_payload, agent, with_buffer);
   const std::size_t config_at = mode_offset(agent.config()) + 4;
   std::int32_t delay = 0;
   std::memcpy(&delay, payload.data() + config_at + 16, 4);
   EXPECT_EQ(delay, agent.config().pid.d_delay_updates) << "the version-4 config fields are not where expected";
-  const auto& buffer = agent.buffer();
-  std::size_t tail = 4 + 8 * agent.jc_window().size() + 3 * 8 + 3 * 4 * 8 + 1;
-  if (with_buffer) tail += 8 + 8 + 8 + static_cast<std::size_t>(buffer.size() * (buffer.stride() * 4 + 4));
+  const std::size_t tail = tail_bytes(agent, with_buffer);
   const std::size_t pid_fields = 8 + 4 + 8 * agent.pid().state().d_history.size();
   const std::size_t pid_at = payload.size() - tail - pid_fields;
   const std::size_t config_fields = 24 + kVersion5Bytes + kVersion6CheckpointBytes + kVersion7CheckpointBytes;
@@ -329,8 +367,10 @@ std::string without_version4_fields(const std::string& payload, const PasacAgent
          payload.substr(pid_at + pid_fields);
 }
 
-// A checkpoint payload of `agent` without the field version 7 added (after the version-6 config fields).
-std::string without_version7_fields(const std::string& payload, const PasacAgent& agent) {
+// A checkpoint payload of `agent` without the fields versions 7 and 8 added (the version-7 one after the version-6
+// config fields).
+std::string without_version7_fields(const std::string& v8_payload, const PasacAgent& agent, bool with_buffer) {
+  const std::string payload = without_version8_fields(v8_payload, agent, with_buffer);
   const std::size_t at = mode_offset(agent.config()) + 4 + 24 + kVersion5Bytes + kVersion6CheckpointBytes;
   double weight = -1.0;
   std::memcpy(&weight, payload.data() + at, 8);
@@ -338,8 +378,10 @@ std::string without_version7_fields(const std::string& payload, const PasacAgent
   return payload.substr(0, at) + payload.substr(at + kVersion7CheckpointBytes);
 }
 
-// A checkpoint payload of `agent` without the fields versions 6 and 7 added (after the version-5 config fields).
-std::string without_version6_fields(const std::string& payload, const PasacAgent& agent) {
+// A checkpoint payload of `agent` without the fields versions 6 to 8 added (those of 6 and 7 after the version-5
+// config fields).
+std::string without_version6_fields(const std::string& v8_payload, const PasacAgent& agent, bool with_buffer) {
+  const std::string payload = without_version8_fields(v8_payload, agent, with_buffer);
   const std::size_t at = mode_offset(agent.config()) + 4 + 24 + kVersion5Bytes;
   std::uint32_t code = 99;
   std::memcpy(&code, payload.data() + at, 4);
@@ -348,8 +390,10 @@ std::string without_version6_fields(const std::string& payload, const PasacAgent
   return payload.substr(0, at) + payload.substr(at + kVersion6CheckpointBytes + kVersion7CheckpointBytes);
 }
 
-// A checkpoint payload of `agent` without the fields versions 5 to 7 added (after the version-4 config fields).
-std::string without_version5_fields(const std::string& payload, const PasacAgent& agent) {
+// A checkpoint payload of `agent` without the fields versions 5 to 8 added (those of 5 to 7 after the version-4
+// config fields).
+std::string without_version5_fields(const std::string& v8_payload, const PasacAgent& agent, bool with_buffer) {
+  const std::string payload = without_version8_fields(v8_payload, agent, with_buffer);
   const std::size_t at = mode_offset(agent.config()) + 4 + 24;
   return payload.substr(0, at) + payload.substr(at + kVersion5Bytes + kVersion6CheckpointBytes + kVersion7CheckpointBytes);
 }
@@ -378,7 +422,7 @@ TEST(Policy, KeepsTheLongitudinalShieldAndTheLagAndReadsVersion4Files) {
   EXPECT_FALSE(old.driving().longitudinal_shield.enabled);
   EXPECT_EQ(old.driving().accel_lag_alpha, 1.0);
   EXPECT_TRUE(old.actor().params() == loaded.actor().params());
-  write_container_atomic(ck4, "LCPASACK", 4, without_version5_fields(read_bytes(ck).substr(kContainerHeader), agent));
+  write_container_atomic(ck4, "LCPASACK", 4, without_version5_fields(read_bytes(ck).substr(kContainerHeader), agent, false));
   const auto old_ck = PasacAgent::load_checkpoint(ck4);
   EXPECT_FALSE(old_ck->config().longitudinal_shield.enabled);
   EXPECT_EQ(old_ck->config().accel_lag_alpha, 1.0);
@@ -509,7 +553,7 @@ TEST(Checkpoint, KeepsTheLaneChangeHeadLossAndReadsVersion5FilesAsReverseKl) {
   const auto loaded = PasacAgent::load_checkpoint(ck);
   EXPECT_EQ(loaded->config().lane_change_head_loss, LaneChangeHeadLoss::kForwardKl);
   expect_same_state(agent, *loaded);
-  write_container_atomic(ck5, "LCPASACK", 5, without_version6_fields(read_bytes(ck).substr(kContainerHeader), agent));
+  write_container_atomic(ck5, "LCPASACK", 5, without_version6_fields(read_bytes(ck).substr(kContainerHeader), agent, true));
   const auto old = PasacAgent::load_checkpoint(ck5);
   EXPECT_EQ(old->config().lane_change_head_loss, LaneChangeHeadLoss::kReverseKl);
   expect_same_state(agent, *old);
@@ -541,7 +585,7 @@ TEST(Checkpoint, KeepsTheSmoothnessWeightAndReadsVersion6FilesWithoutIt) {
   EXPECT_EQ(a.actor.actor_loss, b.actor.actor_loss);
   EXPECT_GT(a.actor.smoothness_loss, 0.0);
   EXPECT_TRUE(agent.learner().actor.params() == loaded->learner().actor.params());
-  write_container_atomic(ck6, "LCPASACK", 6, without_version7_fields(read_bytes(ck).substr(kContainerHeader), agent));
+  write_container_atomic(ck6, "LCPASACK", 6, without_version7_fields(read_bytes(ck).substr(kContainerHeader), agent, true));
   const auto old = PasacAgent::load_checkpoint(ck6);
   EXPECT_EQ(old->config().action_smoothness_weight, 0.0);
   // A negative or non-finite weight is refused, in a config and in a checkpoint, naming the field.
@@ -626,6 +670,143 @@ TEST(Policy, ActorBlindToItsAccelerationIgnoresAEgoAndKeepsTheSetting) {
     std::filesystem::remove(path);
     std::filesystem::remove(ck);
   }
+}
+
+// A PASAC-Lag config whose multiplier moves visibly in a few updates (feed's episode costs average 2.5).
+PasacConfig lag_config() {
+  PasacConfig config = tiny_agent_config(Algorithm::kPasacLag);
+  config.pid.cost_limit = 1.0;
+  config.pid.lambda_init = 0.2;
+  config.pid.lambda_max = 5.0;
+  config.lag.lambda_lr = 0.03;
+  return config;
+}
+
+TEST(Checkpoint, LagResumeContinuesTheSameRunBitForBit) {
+  const int total = 16, before = 7;
+  PasacAgent straight(lag_config(), test::state_low(), test::state_high());
+  auto first = std::make_unique<PasacAgent>(lag_config(), test::state_low(), test::state_high());
+  Rng data_a(5), data_b(5);
+  feed(straight, 30, data_a);
+  feed(*first, 30, data_b);
+  // Costs below the limit from update 10 on: lambda turns and Adam's moments carry the history.
+  auto cost_after = [](int i) { return i >= 10 ? 0.1 : 3.0; };
+  for (int i = 0; i < total; ++i) {
+    straight.update();
+    if (i % 2 == 1) straight.record_episode_cost(cost_after(i));
+  }
+  for (int i = 0; i < before; ++i) {
+    first->update();
+    if (i % 2 == 1) first->record_episode_cost(cost_after(i));
+  }
+  ASSERT_GT(first->lagrange().state().steps, 0u);
+  ASSERT_NE(first->lambda(), 0.2);
+  const std::string path = temp_path("resume_lag.ckpt");
+  first->save_checkpoint(path, true);
+  first.reset();
+  auto resumed = PasacAgent::load_checkpoint(path);
+  EXPECT_EQ(resumed->config().algorithm, Algorithm::kPasacLag);
+  EXPECT_EQ(resumed->config().lag.lambda_lr, 0.03);
+  for (int i = before; i < total; ++i) {
+    const UpdateMetrics m = resumed->update();
+    EXPECT_EQ(m.lambda, resumed->lagrange().lambda());
+    if (i % 2 == 1) resumed->record_episode_cost(cost_after(i));
+  }
+  expect_same_state(straight, *resumed);
+  EXPECT_EQ(straight.lagrange().state().steps, static_cast<std::uint64_t>(total));
+  EXPECT_EQ(straight.pid().state().updates, 0u);  // the PID stays idle in a Lag run
+  // Restoring into a fresh Lag agent continues the same way; the acting RNG too.
+  PasacAgent restored(lag_config(), test::state_low(), test::state_high());
+  restored.restore_checkpoint(path);
+  for (int i = before; i < total; ++i) {
+    restored.update();
+    if (i % 2 == 1) restored.record_episode_cost(cost_after(i));
+  }
+  expect_same_state(straight, restored);
+  const std::array<double, 10> s{5, 50, 5, 50, 5, 50, 5, 50, 5, 0};
+  EXPECT_EQ(straight.act(s, true, false).accel_mps2, restored.act(s, true, false).accel_mps2);
+  std::filesystem::remove(path);
+}
+
+TEST(Checkpoint, RestoreRefusesAnotherCostAlgorithm) {
+  PasacAgent lag(lag_config(), test::state_low(), test::state_high());
+  const std::string path = temp_path("lag_mismatch.ckpt");
+  lag.save_checkpoint(path, false);
+  for (const Algorithm other : {Algorithm::kPasacPidLag, Algorithm::kPasacPenalty, Algorithm::kPasac}) {
+    auto agent = make_agent(other);
+    try {
+      agent->restore_checkpoint(path);
+      ADD_FAILURE() << "restored a pasac_lag checkpoint into a " << algorithm_name(other) << " agent";
+    } catch (const CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find("algorithm pasac_lag does not match this agent's " + algorithm_name(other)),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Checkpoint, KeepsTheLagrangianSettingsAndReadsVersion7FilesWithDefaults) {
+  // A PIDLag run mid-way with a bound on lambda: the checkpoint keeps lambda_max, the Lag step size and the fixed
+  // penalty; its version-7 form (without them and the Lag state) loads with the defaults and the same state.
+  PasacConfig config = tiny_agent_config(Algorithm::kPasacPidLag);
+  config.pid.lambda_max = 0.04;
+  config.lag.lambda_lr = 2e-3;
+  config.penalty.lambda = 0.7;
+  PasacAgent agent(config, test::state_low(), test::state_high());
+  Rng data(12);
+  feed(agent, 40, data);
+  for (int i = 0; i < 6; ++i) agent.update();
+  EXPECT_EQ(agent.lambda(), 0.04);  // the cost of feed's episodes drives the PID into its bound
+  const std::string ck = temp_path("bounded.ckpt"), ck7 = temp_path("bounded_v7.ckpt");
+  agent.save_checkpoint(ck, true);
+  const auto loaded = PasacAgent::load_checkpoint(ck);
+  EXPECT_EQ(loaded->config().pid.lambda_max, 0.04);
+  EXPECT_EQ(loaded->config().lag.lambda_lr, 2e-3);
+  EXPECT_EQ(loaded->config().penalty.lambda, 0.7);
+  expect_same_state(agent, *loaded);
+  write_container_atomic(ck7, "LCPASACK", 7, without_version8_fields(read_bytes(ck).substr(kContainerHeader), agent, true));
+  const auto old = PasacAgent::load_checkpoint(ck7);
+  EXPECT_EQ(old->config().pid.lambda_max, kUnboundedLambda);
+  EXPECT_EQ(old->config().lag.lambda_lr, 1e-4);
+  EXPECT_EQ(old->config().penalty.lambda, 1.0);
+  EXPECT_EQ(old->lagrange().state().steps, 0u);
+  EXPECT_EQ(old->lagrange().lambda(), config.pid.lambda_init);
+  expect_same_state(agent, *old);
+  // The default, unbounded lambda_max round-trips as +infinity.
+  PasacAgent unbounded(tiny_agent_config(Algorithm::kPasacPidLag), test::state_low(), test::state_high());
+  unbounded.save_checkpoint(ck, false);
+  EXPECT_EQ(PasacAgent::load_checkpoint(ck)->config().pid.lambda_max, kUnboundedLambda);
+  // A version-7 file cannot hold the algorithms version 8 added; a bad stored setting is refused, naming it.
+  PasacAgent lag(lag_config(), test::state_low(), test::state_high());
+  lag.save_checkpoint(ck, false);
+  write_container_atomic(ck7, "LCPASACK", 7, without_version8_fields(read_bytes(ck).substr(kContainerHeader), lag, false));
+  expect_checkpoint_refused(ck7, "unknown algorithm code 2 in a version-7 checkpoint");
+  std::string payload = read_bytes(ck).substr(kContainerHeader);
+  const double negative = -1.0;
+  std::memcpy(payload.data() + mode_offset(lag.config()) + 4 + 24 + kVersion5Bytes + kVersion6CheckpointBytes +
+                  kVersion7CheckpointBytes + 16,
+              &negative, 8);
+  write_container_atomic(ck7, "LCPASACK", PasacAgent::kCheckpointVersion, payload);
+  expect_checkpoint_refused(ck7, "penalty.lambda must be a finite number >= 0");
+  std::filesystem::remove(ck);
+  std::filesystem::remove(ck7);
+}
+
+TEST(Checkpoint, PenaltyRunKeepsItsFixedLambda) {
+  PasacConfig config = tiny_agent_config(Algorithm::kPasacPenalty);
+  config.penalty.lambda = 2.5;
+  PasacAgent agent(config, test::state_low(), test::state_high());
+  Rng data(13);
+  feed(agent, 40, data);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(agent.update().lambda, 2.5);
+  const std::string ck = temp_path("penalty.ckpt");
+  agent.save_checkpoint(ck, true);
+  const auto loaded = PasacAgent::load_checkpoint(ck);
+  EXPECT_EQ(loaded->config().algorithm, Algorithm::kPasacPenalty);
+  EXPECT_EQ(loaded->lambda(), 2.5);
+  expect_same_state(agent, *loaded);
+  std::filesystem::remove(ck);
 }
 
 TEST(PasacAgent, RejectsBadConfigAndInput) {

@@ -65,7 +65,7 @@ TEST(NoAllocation, CountingSeesAnAllocation) {
 }
 
 TEST(NoAllocation, GradientStepsAndActingDoNotAllocate) {
-  for (Algorithm algorithm : {Algorithm::kPasac, Algorithm::kPasacPidLag}) {
+  for (Algorithm algorithm : {Algorithm::kPasac, Algorithm::kPasacPidLag, Algorithm::kPasacLag, Algorithm::kPasacPenalty}) {
     PasacAgent agent(test::tiny_agent_config(algorithm), test::state_low(), test::state_high());
     Rng data(1);
     test::feed(agent, 40, data);

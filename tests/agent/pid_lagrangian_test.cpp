@@ -1,8 +1,9 @@
-// PID Lagrangian sequences for both forms against hand-computed values; the smoothed P and D terms.
+// PID Lagrangian sequences for both forms against hand-computed values; the smoothed P and D terms; lambda_max.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "pasac_config.hpp"
@@ -224,6 +225,40 @@ TEST(PidLagrangian, SmoothingSettingsAreValidated) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("pid.d_delay_updates"), std::string::npos) << e.what();
   }
+}
+
+TEST(PidLagrangian, LambdaMaxClampsBothFormsAndLeavesTheIntegral) {
+  for (const PidForm form : {PidForm::kPositional, PidForm::kIncremental}) {
+    PidConfig c;
+    c.kp = 0.5;
+    c.ki = 0.1;
+    c.kd = 0.0;
+    c.cost_limit = 1.0;
+    c.lambda_init = 0.0;
+    c.form = form;
+    PidConfig bounded = c;
+    bounded.lambda_max = 2.0;
+    PidLagrangian free(c), clamped(bounded);
+    for (int t = 0; t < 40; ++t) {
+      const double jc = t < 30 ? 4.0 : 0.0;
+      const double unclamped = free.update(jc);
+      const double lambda = clamped.update(jc);
+      EXPECT_LE(lambda, 2.0) << pid_form_name(form) << " update " << t;
+      if (form == PidForm::kPositional) {
+        // The positional form's lambda is a function of the error and I alone: the bound cuts it, I is untouched.
+        EXPECT_EQ(lambda, std::min(2.0, unclamped)) << "update " << t;
+        EXPECT_EQ(clamped.state().integral, free.state().integral) << "update " << t;
+      }
+    }
+    EXPECT_GT(free.state().integral, 0.0);
+  }
+  // The default bound leaves the sequence as it was.
+  PidConfig c;
+  c.kp = 0.3;
+  c.ki = 0.05;
+  PidLagrangian pid(c);
+  EXPECT_EQ(c.lambda_max, std::numeric_limits<double>::infinity());
+  EXPECT_NEAR(pid.update(11.0), 0.3 * 11 + 0.001 + 0.05 * 11 + 1e-7 * 11, 1e-12);
 }
 
 }  // namespace

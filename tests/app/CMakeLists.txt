@@ -1,8 +1,10 @@
-# Unit tests of the agent program's pure parts: config, metrics, run files, the policy probe (no SUMO).
+# Unit tests of the agent program's pure parts: config, metrics, run files, the policy probe, driving/ (no SUMO).
 add_executable(agent_app_tests train_config_test.cpp eval_metrics_test.cpp run_files_test.cpp lane_change_shield_test.cpp longitudinal_shield_test.cpp
-  watcher_test.cpp env_options_config_test.cpp training_density_test.cpp policy_probe_test.cpp)
+  watcher_test.cpp env_options_config_test.cpp training_density_test.cpp policy_probe_test.cpp driving_test.cpp
+  training_cost_test.cpp eval_shield_config_test.cpp)
 target_link_libraries(agent_app_tests PRIVATE agent_app GTest::gtest_main project_warnings)
-target_compile_definitions(agent_app_tests PRIVATE LC_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
+target_compile_definitions(agent_app_tests PRIVATE LC_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs"
+                           LC_RESULTS_DIR="${CMAKE_SOURCE_DIR}/results")
 gtest_discover_tests(agent_app_tests)
 # Kernels the agent picks itself are checked against plain loops before use (the agent binary, no SUMO).
 add_test(NAME blas_kernel_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blas_kernel_check.sh $<TARGET_FILE:agent>)

@@ -118,7 +118,7 @@ TEST(EnvOptionsConfig, ShieldCollisionCostAndEvaluationJerkWeightKeys) {
   EXPECT_FALSE(d.agent.longitudinal_shield.enabled);
   EXPECT_EQ(d.env.collision_cost, 0.0);
   EXPECT_EQ(d.eval.jerk_weight, ResetParams{}.jerk_weight) << "the reported reward is the paper's by default";
-  EXPECT_FALSE(d.eval.longitudinal_shield);
+  EXPECT_EQ(d.eval.longitudinal_shield, EvalLongitudinalShield::kPolicy);
   EXPECT_EQ(d.train.shield_replay, "executed");
   EXPECT_EQ(d.train.shield_penalty, 0.0);
   TrainConfig c = d;
@@ -133,7 +133,7 @@ TEST(EnvOptionsConfig, ShieldCollisionCostAndEvaluationJerkWeightKeys) {
   EXPECT_EQ(back.agent.longitudinal_shield.brake_mps2, 1.5);
   EXPECT_EQ(back.env.collision_cost, 20.0);
   EXPECT_EQ(back.eval.jerk_weight, 0.05);
-  EXPECT_TRUE(back.eval.longitudinal_shield);
+  EXPECT_EQ(back.eval.longitudinal_shield, EvalLongitudinalShield::kOn);
   EXPECT_EQ(back.train.shield_replay, "proposed");
   EXPECT_EQ(back.train.shield_penalty, 0.5);
   EXPECT_EQ(to_toml(back), text);

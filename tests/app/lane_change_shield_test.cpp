@@ -1,7 +1,7 @@
 // The evaluation's lane-change shield on hand-made states.
 #include <gtest/gtest.h>
 
-#include "lane_change_shield.hpp"
+#include "driving/lane_change_shield.hpp"
 
 namespace lc::app {
 namespace {

@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-#include "longitudinal_shield.hpp"
+#include "driving/longitudinal_shield.hpp"
 
 namespace lc::app {
 namespace {

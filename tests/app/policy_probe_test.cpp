@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "longitudinal_shield.hpp"
+#include "driving/longitudinal_shield.hpp"
 #include "policy_probe.hpp"
 #include "run_files.hpp"
 #include "step_csv.hpp"
@@ -197,7 +197,7 @@ TEST(PolicyProbe, ShieldsAreThePolicysOwnOrTheEvaluationsForAPolicyWithout) {
   const auto bare = linear_policy();
   EXPECT_FALSE(eval_shields(config, bare).longitudinal.enabled);
   EXPECT_FALSE(eval_shields(config, bare).lane_change.enabled);
-  config.eval.longitudinal_shield = true;
+  config.eval.longitudinal_shield = EvalLongitudinalShield::kOn;
   config.eval.lane_change_shield = true;
   EXPECT_TRUE(eval_shields(config, bare).longitudinal.enabled);
   EXPECT_EQ(eval_shields(config, bare).longitudinal.min_gap_m, 12.0);

@@ -50,6 +50,28 @@ TEST(CsvTable, AppendsOnResumeAndRefusesAnotherHeader) {
   EXPECT_EQ(read_all(path), "a,b\n1,2\n3,4\n");  // nothing lost
 }
 
+TEST(CsvTable, ExtendsTheHeaderOfAnOlderFileAndPadsItsRows) {
+  const auto path = (std::filesystem::temp_directory_path() / "lc_csv_extend_test.csv").string();
+  {
+    std::ofstream out(path, std::ios::trunc);
+    out << "a,b\n1,2\n3,4\n";  // written before column c existed
+  }
+  {
+    CsvTable t(path, {"a", "b", "c"});
+    t.write_row({"5", "6", "7"});
+  }
+  EXPECT_EQ(read_all(path), "a,b,c\n1,2,nan\n3,4,nan\n5,6,7\n");
+  EXPECT_EQ(extend_csv_columns(path, {"a", "b", "c"}), 0u) << "already extended: untouched";
+  EXPECT_EQ(extend_csv_columns(path, {"a", "x", "c", "d"}), 0u) << "not a prefix: untouched";
+  EXPECT_THROW(CsvTable(path, {"a", "x", "c", "d"}), std::runtime_error);
+  EXPECT_EQ(extend_csv_columns(path, {"a", "b"}), 0u) << "fewer columns: untouched";
+  EXPECT_EQ(extend_csv_columns(path + ".missing", {"a"}), 0u);
+  // merge_csv_rows (eval.csv) extends too, then replaces by key.
+  EXPECT_EQ(merge_csv_rows(path, {"a", "b", "c", "d"}, {{"3", "9", "9", "9"}}, 1),
+            (CsvRows{{"1", "2", "nan", "nan"}, {"5", "6", "7", "nan"}, {"3", "9", "9", "9"}}));
+  std::filesystem::remove(path);
+}
+
 TEST(CsvNumber, Formats) {
   EXPECT_EQ(csv_number(3.0), "3");
   EXPECT_EQ(csv_number(-0.125), "-0.125");

@@ -16,3 +16,7 @@ set_tests_properties(eval_collision_traces PROPERTIES LABELS "sumo;pipeline" TIM
 # agent probe repeats a real evaluation trace exactly, sweeps state entries and refuses bad input (label sumo).
 add_test(NAME policy_probe COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/policy_probe.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(policy_probe PROPERTIES LABELS "sumo;pipeline" TIMEOUT 400)
+# The interventions of the shields and SUMO in episodes.csv, eval.csv and eval_episodes.csv, eval.longitudinal_shield's
+# values, a resume of an older episodes.csv, and the cost that sees every crash (label sumo).
+add_test(NAME interventions COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interventions.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(interventions PROPERTIES LABELS "sumo;pipeline" TIMEOUT 400)

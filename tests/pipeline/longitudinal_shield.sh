@@ -64,7 +64,7 @@ awk -F, '
 # gap of 150 m, so that it binds whenever the ego is faster than a leader within 150 m.
 "$root/launch_scripts/eval.sh" --bridges 1 --no-sumo-driver --policy "c=$root/results/policies/pasac_pidlag_shield_rcoll_blind.lcp" \
   --episodes 2 --densities 18 --out "$tmp/eval_cap" --set eval.trace_episodes=2 --set env.time_limit_s=40 \
-  --set eval.longitudinal_shield=true --set agent.longitudinal_shield_gap_m=150 2>&1 | tee "$tmp/eval_cap.log"
+  --set eval.longitudinal_shield=on --set agent.longitudinal_shield_gap_m=150 2>&1 | tee "$tmp/eval_cap.log"
 grep -q 'c: longitudinal shield on (speed bound: braking at 0.5 m/s^2 matches the leader 150 m behind it)' "$tmp/eval_cap.log" \
   || fail "evaluation does not report the shield eval.longitudinal_shield gives"
 awk -F, '

@@ -35,7 +35,7 @@ grep -q 'resumed .* at env step 1000' "$run/train.log" || fail "train.log does n
 
 "$root/launch_scripts/eval.sh" --bridges 1 --policy "smoke=$run/policy.lcp" --episodes 2 --densities 15 --out "$tmp/eval" \
   --set eval.trace_episodes=2 2>&1 | tee "$tmp/eval1.log"
-head -1 "$tmp/eval/eval.csv" | grep -qx 'density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes' \
+head -1 "$tmp/eval/eval.csv" | grep -qx 'density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes,avg_cost,avg_constraint_cost,cost_limit,shield_capped_frac,shield_cut_mean_mps2,lane_changes_refused,lane_changes_masked' \
   || fail "eval.csv header"
 grep -q '^15,smoke,2,' "$tmp/eval/eval.csv" || fail "eval.csv has no row for the policy"
 grep -q '^15,sumo,2,' "$tmp/eval/eval.csv" || fail "eval.csv has no row for SUMO's driver"

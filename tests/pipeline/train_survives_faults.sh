@@ -71,10 +71,11 @@ grep -Eq "traci_bridge.* died|died.*traci_bridge" "$run/stack2/supervisor.log" |
 failures="$(grep -c "failed during" "$run/train.log")"
 during_step="$(grep -c "failed during step" "$run/train.log" || true)"
 [ "$failures" -eq 2 ] || fail "train.log reports $failures bridge failures, expected 2"
-interrupted="$(awk -F, 'NR > 1 && $NF == 1' "$run/episodes.csv" | wc -l)"
+interrupted="$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next } $col["interrupted"] == 1' "$run/episodes.csv" | wc -l)"
 [ "$interrupted" -eq "$during_step" ] ||
   fail "episodes.csv marks $interrupted episodes interrupted for $during_step failures during a step"
-awk -F, 'NR > 1 && $NF == 1 && $9 == 1 { exit 1 }' "$run/episodes.csv" || fail "an interrupted episode is logged as a collision"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next } $col["interrupted"] == 1 && $col["collided"] == 1 { exit 1 }' \
+  "$run/episodes.csv" || fail "an interrupted episode is logged as a collision"
 echo "episodes interrupted: $interrupted; $(grep -c 'serving again' "$run/train.log") reconnections"
 
 # Evaluation with a fault: every episode is still in the table, once. The tiny policy crashes within a few
@@ -83,7 +84,7 @@ echo "episodes interrupted: $interrupted; $(grep -c 'serving again' "$run/train.
 policy="$run/policy.lcp"
 "$root/launch_scripts/eval.sh" --bridges 1 --policy "faults=$policy" --no-sumo-driver --episodes 8 --densities 15 \
   --out "$tmp/eval" --set env.time_limit_s=120 --set eval.lane_change_shield=true \
-  --set eval.longitudinal_shield=true >"$tmp/eval.log" 2>&1 &
+  --set eval.longitudinal_shield=on >"$tmp/eval.log" 2>&1 &
 eval_pid=$!
 deadline=$((SECONDS + 60))
 while ! grep -q "lane-change shield" "$tmp/eval.log" 2>/dev/null; do

@@ -1,6 +1,8 @@
 """LaneChangeEnv over a real traci_bridge and a real SUMO: spaces, types, bounds, seeding, episode ends,
 errors. Usage: /usr/bin/python3 tests/python/test_env.py --build-dir BUILD_DIR"""
 import math
+import socket
+import time
 import unittest
 
 import numpy as np
@@ -269,10 +271,18 @@ class LaneChangeEnvTest(unittest.TestCase):
         for got, want in zip(executed, (0.3, 0.57, 0.813)):
             self.assertAlmostEqual(got, want, places=6)
 
-    def test_second_client_is_busy(self):
-        with self.assertRaises(BridgeError) as ctx:
-            LaneChangeEnv(self.stack.address, timeout_s=10)
-        self.assertEqual(ctx.exception.code, "busy")
+    def test_a_bridge_served_to_another_process_is_busy(self):
+        self.env.close()
+        try:
+            # a client the bridge serves that is not a connection of this process: a bare socket
+            with socket.create_connection(("127.0.0.1", self.stack.port), timeout=10):
+                time.sleep(0.3)  # lets the bridge take the socket as its client before the environment connects
+                with self.assertRaises(BridgeError) as ctx:
+                    LaneChangeEnv(self.stack.address, timeout_s=10)
+                self.assertEqual(ctx.exception.code, "busy")
+                self.assertNotIn("this process", ctx.exception.message)
+        finally:
+            type(self).env = LaneChangeEnv(self.stack.address)
 
     def test_nothing_listening_is_a_connection_error(self):
         with self.assertRaises(BridgeError) as ctx:

@@ -1,5 +1,6 @@
 """LaneChangeVectorEnv over two real traci_bridges, each on its own real SUMO: batching, seeding,
-same-step autoreset, errors of one sub-environment, close().
+same-step autoreset, errors of one sub-environment, close() (the autoreset modes step by step:
+test_vector_autoreset.py).
 Usage: /usr/bin/python3 tests/python/test_vector_env.py --build-dir BUILD_DIR"""
 import math
 import unittest
@@ -7,11 +8,12 @@ import unittest
 import numpy as np
 
 import bridge_processes
-from lane_change_gym import BridgeError, LaneChangeEnv, LaneChangeVectorEnv
+from lane_change_gym import AutoresetMode, BridgeError, LaneChangeEnv, LaneChangeVectorEnv, gym_compat
 
 BUILD_DIR = bridge_processes.build_dir_from_argv()
 
 
+@unittest.skipUnless(gym_compat.vector_env_supported(), "the installed gymnasium is older than 1.1")
 class LaneChangeVectorEnvTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -63,7 +65,7 @@ class LaneChangeVectorEnvTest(unittest.TestCase):
 
     def test_same_step_autoreset(self):
         options = {"density_veh_per_km": 40, "time_limit_s": 30.0}
-        with LaneChangeVectorEnv(self.addresses) as venv:
+        with LaneChangeVectorEnv(self.addresses, autoreset_mode=AutoresetMode.SAME_STEP) as venv:
             venv.reset(seed=8, options=options)
             # sub-environment 0 rams its leader; sub-environment 1 creeps along
             actions = {"lane_change": np.array([0, 0]), "accel": np.array([[5.0], [0.0]])}
@@ -112,6 +114,29 @@ class LaneChangeVectorEnvTest(unittest.TestCase):
             self.assertEqual(ctx.exception.code, "bad_request")
             obs, infos = venv.reset(seed=2, options={"time_limit_s": 5.0})
             self.assertEqual(list(infos["episode_step"]), [0, 0])
+
+    def test_an_episode_that_ends_on_a_failed_step_is_still_reset(self):
+        options = {"density_veh_per_km": 40, "time_limit_s": 30.0}
+        ram = [{"lane_change": 0, "accel": 5.0}, {"lane_change": 0, "accel": 0.0}]
+        refused = [ram[0], {"lane_change": 0, "accel": math.nan}]  # sub-environment 1's step is refused
+        for mode in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            with LaneChangeVectorEnv(self.addresses, autoreset_mode=mode) as venv:
+                venv.reset(seed=8, options=options)
+                steps = 1
+                while not venv.step(ram)[2][0]:  # until sub-environment 0 collides
+                    steps += 1
+                venv.reset(seed=8, options=options)
+                for _ in range(steps - 1):
+                    venv.step(ram)
+                with self.assertRaises(BridgeError) as ctx:  # sub-environment 0 collides on this step
+                    venv.step(refused)
+                self.assertIn("sub-environment 1", str(ctx.exception))
+                _, rewards, terminated, _, infos = venv.step(ram)
+                if mode == AutoresetMode.NEXT_STEP:  # this is sub-environment 0's reset step
+                    self.assertEqual((infos["episode_step"][0], rewards[0], terminated[0]), (0, 0.0, False))
+                else:  # it was reset within the failed step
+                    self.assertEqual(infos["episode_step"][0], 1)
+                self.assertEqual(infos["episode_step"][1], steps, "the refused step was not applied")
 
     def test_box_actions(self):
         with LaneChangeVectorEnv(self.addresses, action_format="box") as venv:
