@@ -6,15 +6,21 @@ usage: /usr/bin/python3 sweep/collect.py SWEEP_DIR [--out DIR] [--controllers a,
                                           [--policies DIR] [--report-as RUN_ID=CONTROLLER ...]
 
 Reads SWEEP_DIR/runs/<run_id>/run.json ({"id", "label", "seed", "kind", ...}; seed null for SUMO's
-driver), <run_id>/state.json if any ({"state": ..., "reason": ...}), <run_id>/eval/eval.csv (agent eval's
-columns, one row per density) and <run_id>/train/ (episodes.csv, progress.csv).
+driver; kind "eval" for an evaluation without training), <run_id>/state.json if any ({"state": ...,
+"reason": ...}), <run_id>/eval/eval.csv (agent eval's columns, one row per density) and <run_id>/train/
+(episodes.csv, progress.csv).
 Writes into DIR (default SWEEP_DIR/collected):
-  eval.csv              one row per (controller, seed, density), the run's eval.csv values unchanged
+  eval.csv              one row per (controller, seed, density), the run's eval.csv values unchanged; the
+                        safety columns (OPTIONAL_COLUMNS) too when some run's eval.csv has them
   summary.csv           per (controller, density): seeds, episode and collision totals, every metric's
-                        mean over seeds with a 95 % percentile bootstrap interval (seeds resampled)
-  summary.md            the summary as Markdown tables, one per density, with the paper's rows, and a
-                        list of the runs left out
+                        mean over seeds with a 95 % percentile bootstrap interval (seeds resampled); for
+                        the safety columns present: their means likewise, cost_limit, the counts' totals
+  summary.md            the summary as Markdown tables, one per density (and one of the safety columns
+                        when present), with the paper's rows, and a list of the runs left out
   training_curves.png   mean over seeds and min-max band of return, cost, lambda and collision rate
+  lagrangian.csv        with some run's progress.csv giving lambda: controller, seed, global_step,
+                        lambda, Jc of every evaluated training run that has them
+  curves/lagrangian.png lambda and Jc against steps, median over seeds and interquartile band
   curves/<label>.png    with --curves (the sweep file's [sweep] curves): training_curves.png draws those
                         labels, and every other label gets its own figure beside the first of them
   episodes/             the paper's figures 3, 5 and 7 per controller, from its runs' evaluation traces
@@ -38,8 +44,19 @@ import re
 import random
 import sys
 
+import lagrangian
+
 EVAL_COLUMNS = ["density", "controller", "episodes", "avg_reward", "collision_rate", "avg_accel", "avg_speed",
-                "avg_jerk", "lane_changes"]  # agent eval's eval.csv header
+                "avg_jerk", "lane_changes"]  # the columns every agent eval's eval.csv has
+# The safety columns of newer evaluations (older eval.csv files lack them; other columns are ignored):
+SAFETY_MEANS = ["avg_cost", "avg_constraint_cost", "shield_capped_frac", "shield_cut_mean_mps2"]  # with intervals
+SAFETY_TOTALS = ["lane_changes_refused", "lane_changes_masked"]  # counts over a run's episodes: totals over seeds
+OPTIONAL_COLUMNS = ["avg_cost", "avg_constraint_cost", "cost_limit", "shield_capped_frac", "shield_cut_mean_mps2",
+                    "lane_changes_refused", "lane_changes_masked"]  # in the order they follow EVAL_COLUMNS
+SAFETY_TITLES = {"avg_cost": "avg cost (TTC steps)", "avg_constraint_cost": "avg constraint cost",
+                 "cost_limit": "cost limit d", "shield_capped_frac": "shield capped (% of steps)",
+                 "shield_cut_mean_mps2": "shield cut (m/s^2)", "lane_changes_refused": "lane changes refused",
+                 "lane_changes_masked": "lane changes masked"}  # summary.md headers
 OUT_EVAL_COLUMNS = ["controller", "seed", "density", "episodes", "avg_reward", "collision_rate", "avg_accel",
                     "avg_speed", "avg_jerk", "lane_changes"]  # collected eval.csv header
 METRICS = ["avg_reward", "collision_rate", "avg_accel", "avg_speed", "avg_jerk", "lane_changes"]  # summarised
@@ -49,7 +66,8 @@ METRIC_TITLES = {"avg_reward": "avg reward", "collision_rate": "collision rate",
 BOOTSTRAP_RESAMPLES = 10_000  # resamples of the seeds per (controller, density)
 BOOTSTRAP_LEVEL = 0.95  # coverage of the percentile interval
 BOOTSTRAP_SEED = 20_240_101  # RNG seed of the resamples (mixed with the number of seeds)
-RUN_KINDS = ("policy", "sumo_driver")  # run.json kinds: a trained policy, SUMO's own driver
+RUN_KINDS = ("policy", "sumo_driver", "eval")  # run.json kinds: a trained policy, SUMO's own driver, an
+                                               # evaluation only (a policy file, or another run's policy)
 HERE = os.path.dirname(os.path.abspath(__file__))  # sweep/, which also holds plot_seed_curves.py
 PAPER_RESULTS = os.path.join(HERE, "paper_results.csv")  # the paper's table (controller paper_*)
 
@@ -170,7 +188,8 @@ def density_text(value):
 
 
 def read_eval(path):
-    """The rows of one run's eval.csv as dicts (values as text, density canonical), checked."""
+    """The rows of one run's eval.csv as dicts (values as text, density canonical), checked: EVAL_COLUMNS
+    and whichever OPTIONAL_COLUMNS the file has (a number or nan each); other columns are left out."""
     try:
         with open(path, newline="") as f:
             reader = csv.reader(f)
@@ -178,15 +197,17 @@ def read_eval(path):
             body = list(reader)
     except OSError as e:
         raise CollectError(f"{path}: cannot read: {e}") from None
-    if header != EVAL_COLUMNS:
-        raise CollectError(f"{path}: header must be {','.join(EVAL_COLUMNS)}, got {','.join(header or [])}")
+    if not header or [c for c in header if c in EVAL_COLUMNS] != EVAL_COLUMNS:
+        raise CollectError(f"{path}: header must hold {','.join(EVAL_COLUMNS)} in this order, got "
+                           f"{','.join(header or [])}")
+    optional = [c for c in OPTIONAL_COLUMNS if c in header]
     rows, densities = [], set()
     for line, cells in enumerate(body, start=2):
         if not cells:
             continue
-        if len(cells) != len(EVAL_COLUMNS):
-            raise CollectError(f"{path}:{line}: {len(cells)} cells, expected {len(EVAL_COLUMNS)}")
-        row = dict(zip(EVAL_COLUMNS, cells))
+        if len(cells) != len(header):
+            raise CollectError(f"{path}:{line}: {len(cells)} cells, expected {len(header)}")
+        row = {k: v for k, v in zip(header, cells) if k in EVAL_COLUMNS or k in optional}
         density = parse_number(row["density"], path, line, "density")
         row["density"] = density_text(density)
         if row["density"] in densities:
@@ -196,6 +217,8 @@ def read_eval(path):
             raise CollectError(f"{path}:{line}: column 'episodes' must be positive, got {row['episodes']!r}")
         for metric in METRICS:
             parse_number(row[metric], path, line, metric)
+        for column in optional:
+            optional_number(row[column], path, line, column)
         rate = float(row["collision_rate"])
         if not 0.0 <= rate <= 1.0:
             raise CollectError(f"{path}:{line}: column 'collision_rate' must be in [0, 1], "
@@ -205,6 +228,18 @@ def read_eval(path):
     if len(controllers) > 1:
         raise CollectError(f"{path}: holds controllers {', '.join(controllers)}; a run's eval.csv holds one")
     return rows
+
+
+def optional_number(text, path, line, column):
+    """A safety column's cell: its finite value, or None for nan or an empty cell (not measured)."""
+    if text.strip().lower() in ("", "nan", "-nan"):
+        return None
+    return parse_number(text, path, line, column)
+
+
+def present_columns(rows):
+    """The OPTIONAL_COLUMNS some per-seed row has, in their order."""
+    return [c for c in OPTIONAL_COLUMNS if any(c in r for r in rows)]
 
 
 def gather(sweep_dir, report_as=None):
@@ -227,7 +262,7 @@ def gather(sweep_dir, report_as=None):
             skipped.append((run.run_id, "not evaluated (eval/eval.csv has no rows)"))
             continue
         for r in eval_rows:
-            out = {k: r[k] for k in OUT_EVAL_COLUMNS if k in r}
+            out = {k: r[k] for k in OUT_EVAL_COLUMNS + OPTIONAL_COLUMNS if k in r}
             out["controller"] = run.controller
             out["seed"] = "" if run.seed is None else str(run.seed)
             rows.append(out)
@@ -305,6 +340,7 @@ def summarise(rows):
     cells = {}
     for r in rows:
         cells.setdefault((r["controller"], r["density"]), []).append(r)
+    optional = present_columns(rows)
     summary = []
     for (controller, density), group in cells.items():
         columns = [[float(r[m]) for r in group] for m in METRICS]
@@ -315,16 +351,47 @@ def summarise(rows):
              "collisions_total": sum(round(float(r["collision_rate"]) * int(r["episodes"])) for r in group)}
         for metric, column, (lo, hi) in zip(METRICS, columns, intervals):
             s[f"{metric}_mean"], s[f"{metric}_lo"], s[f"{metric}_hi"] = mean_of(column), lo, hi
+        s.update(summarise_safety(group, optional))
         summary.append(s)
     summary.sort(key=lambda s: (float(s["density"]), s["controller"]))
     return summary
 
 
-def summary_columns():
-    """Header of summary.csv."""
+def summarise_safety(group, optional):
+    """The safety columns of one (controller, density) cell: "" where a seed lacks the value (nan, or an
+    older evaluation), else the mean and bootstrap interval (SAFETY_MEANS), the seeds' common cost_limit
+    ("" when they differ), the total over seeds (SAFETY_TOTALS)."""
+    values = {c: [optional_number(r.get(c, ""), "eval.csv", 0, c) for r in group] for c in optional}
+    complete = {c: v for c, v in values.items() if all(x is not None for x in v)}
+    out = {}
+    means = [c for c in SAFETY_MEANS if c in optional]
+    for c in means:
+        out[f"{c}_mean"] = out[f"{c}_lo"] = out[f"{c}_hi"] = ""
+    measured = [c for c in means if c in complete]
+    if measured:
+        for c, (lo, hi) in zip(measured, bootstrap_intervals([complete[c] for c in measured])):
+            out[f"{c}_mean"], out[f"{c}_lo"], out[f"{c}_hi"] = mean_of(complete[c]), lo, hi
+    if "cost_limit" in optional:
+        limits = set(complete.get("cost_limit", []))
+        out["cost_limit"] = limits.pop() if len(limits) == 1 else ""
+    for c in (c for c in SAFETY_TOTALS if c in optional):
+        total = math.fsum(complete[c]) if c in complete else ""
+        out[f"{c}_total"] = int(total) if total != "" and total == int(total) else total
+    return out
+
+
+def summary_columns(optional=()):
+    """Header of summary.csv; optional: the OPTIONAL_COLUMNS present in the per-seed rows."""
     columns = ["controller", "density", "seeds", "episodes_total", "collisions_total"]
     for metric in METRICS:
         columns += [f"{metric}_mean", f"{metric}_lo", f"{metric}_hi"]
+    for c in OPTIONAL_COLUMNS:
+        if c not in optional:
+            continue
+        if c in SAFETY_MEANS:
+            columns += [f"{c}_mean", f"{c}_lo", f"{c}_hi"]
+        else:
+            columns.append(c if c == "cost_limit" else f"{c}_total")
     return columns
 
 
@@ -352,8 +419,43 @@ def metric_text(metric, value):
     return f"{value:.{digits}f}"
 
 
-def markdown(summary, paper_rows, skipped, notes):
-    """summary.md's text: a table per density (ours, then the paper's), then the collect section."""
+def safety_text(column, value):
+    """A safety cell as summary.md shows it ("-" where not measured; the capped fraction in %)."""
+    if value == "":
+        return "-"
+    if column == "shield_capped_frac":
+        return f"{100.0 * value:.2f}%"
+    if column in SAFETY_TOTALS:
+        return f"{value:g}"
+    return f"{value:.3f}" if column == "shield_cut_mean_mps2" else f"{value:.2f}"
+
+
+def safety_table(cells, optional):
+    """The lines of summary.md's safety table of one density (cells: its summary rows), [] when no cell
+    has a safety value."""
+    columns = [c for c in OPTIONAL_COLUMNS if c in optional]
+    keys = {c: (f"{c}_mean" if c in SAFETY_MEANS else c if c == "cost_limit" else f"{c}_total") for c in columns}
+    if not any(s.get(keys[c], "") != "" for s in cells for c in columns):
+        return []
+    header = ["controller", "seeds"] + [SAFETY_TITLES[c] for c in columns]
+    lines = ["Safety columns (means over seeds [95 % bootstrap interval], as above; cost limit: the seeds' d, "
+             "'-' where they differ; refused and masked lane changes: totals over seeds; '-': not measured "
+             "on every seed):", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for s in cells:
+        row = [s["controller"], "none (one run)" if s["seedless"] else str(s["seeds"])]
+        for c in columns:
+            if c in SAFETY_MEANS and s[f"{c}_mean"] != "" and s["seeds"] > 1:
+                mean, lo, hi = (safety_text(c, s[f"{c}_{p}"]) for p in ("mean", "lo", "hi"))
+                row.append(f"{mean} [{lo}, {hi}]")
+            else:
+                row.append(safety_text(c, s[keys[c]]))
+        lines.append("| " + " | ".join(row) + " |")
+    return lines + [""]
+
+
+def markdown(summary, paper_rows, skipped, notes, optional=()):
+    """summary.md's text: a table per density (ours, then the paper's, then the safety columns present:
+    optional), then the collect section."""
     lines = ["# Sweep results", "",
              "Each cell: the mean over seeds [95 % percentile bootstrap interval of the mean, "
              f"{BOOTSTRAP_RESAMPLES:,} resamples of the seeds]. Collisions and episodes: totals over all seeds. "
@@ -377,6 +479,8 @@ def markdown(summary, paper_rows, skipped, notes):
             if p.get("note"):
                 footnotes.append(f"{p['controller']}: {p['note']}.")
         lines += [""] + ([" ".join(footnotes), ""] if footnotes else [])
+        if optional:
+            lines += safety_table([s for s in summary if s["density"] == density], optional)
     lines += ["## collect", ""]
     if skipped:
         lines += ["Runs left out of the tables:", ""] + [f"- `{run_id}`: {reason}" for run_id, reason in skipped]
@@ -474,13 +578,13 @@ def remove_stale_figures(folder, drawn):
     return removed
 
 
-def draw_curves(runs, out_dir, controllers, curves, smooth_episodes, plot_seed_curves):
+def draw_curves(runs, out_dir, controllers, curves, smooth_episodes, plot_seed_curves, keep=()):
     """Draws training_curves.png into out_dir: `controllers` (None: all), or with `curves` (and no
     controllers) the controllers listed there that have runs, and then every other controller in
     curves/<controller>.png beside the first of them, removing the figures there that no controller draws
-    now. Returns (paths written, notes for summary.md)."""
+    now (but those in keep). Returns (paths written, notes for summary.md)."""
     png = os.path.join(out_dir, "training_curves.png")
-    labels = sorted({r.controller for r in runs if r.kind != "sumo_driver"})
+    labels = sorted({r.controller for r in runs if r.kind == "policy"})
     grouped = bool(curves) and not controllers  # curves/ drawn: the main figure holds the listed labels
     main = [c for c in curves if c in labels] if grouped else controllers
     plotted, missing = [], []
@@ -503,16 +607,45 @@ def draw_curves(runs, out_dir, controllers, curves, smooth_episodes, plot_seed_c
             missing.update(more)
             if label in plotted:
                 written.append(path)
-        for path in remove_stale_figures(folder, set(written)):
+        for path in remove_stale_figures(folder, set(written) | set(keep)):
             print(f"collect: removed {path} (no controller draws it now)", file=sys.stderr)
     notes += [f"`{run_id}`: no training curve ({reason})" for run_id, reason in missing.items()]
     return written, notes
 
 
+def write_lagrangian(evaluated, out_dir):
+    """Writes lagrangian.csv of the evaluated training runs that log a lambda (removes an older one when none
+    does); returns (by_controller's curves, the paths written)."""
+    curves = lagrangian.by_controller(evaluated)
+    path = os.path.join(out_dir, "lagrangian.csv")
+    if curves:
+        write_csv(path, lagrangian.COLUMNS, lagrangian.table_rows(curves))
+        return curves, [path]
+    if os.path.exists(path):
+        os.remove(path)
+    return curves, []
+
+
+def draw_lagrangian(evaluated, curves, out_dir, chosen):
+    """Draws curves/lagrangian.png of the controllers in chosen (None: all) that log a lambda; returns the
+    paths written ([] when none of them does)."""
+    import plot_lagrangian
+    shown = {c: curves[c] for c in (chosen or curves) if c in curves}
+    limits = {}
+    for run in evaluated:
+        if run.controller in shown and run.controller not in limits:
+            limits[run.controller] = lagrangian.cost_limit(run.train_dir())
+    path = os.path.join(out_dir, "curves", "lagrangian.png")
+    if shown and plot_lagrangian.plot(shown, limits, path):
+        return [path]
+    return []
+
+
 def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_dir=None, report_as=None,
             curves=None):
-    """Writes eval.csv, summary.csv, summary.md, training_curves.png (and with curves, curves/) and episodes/
-    into out_dir, and with policies_dir the evaluated runs' policies; returns the paths written. controllers:
+    """Writes eval.csv, summary.csv, summary.md, lagrangian.csv, training_curves.png (and with curves,
+    curves/), curves/lagrangian.png and episodes/ into out_dir, and with policies_dir the evaluated runs'
+    policies; returns the paths written. controllers:
     names to plot (None: all); curves: the controllers drawn together in training_curves.png, every other one
     beside the first of them in curves/<controller>.png (the sweep file's [sweep] curves; ignored with
     controllers); the tables always hold every evaluated run. report_as: {run_id: controller} for runs
@@ -526,13 +659,17 @@ def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_d
     os.makedirs(out_dir, exist_ok=True)
     written = []
     path = os.path.join(out_dir, "eval.csv")
-    write_csv(path, OUT_EVAL_COLUMNS, rows)
+    optional = present_columns(rows)
+    write_csv(path, OUT_EVAL_COLUMNS + optional, [dict({c: "" for c in optional}, **r) for r in rows])
     written.append(path)
     summary = summarise(rows)
     path = os.path.join(out_dir, "summary.csv")
-    write_csv(path, summary_columns(), summary)
+    write_csv(path, summary_columns(optional), summary)
     written.append(path)
 
+    evaluated = evaluated_runs(runs, skipped)
+    lambdas, paths = write_lagrangian(evaluated, out_dir)
+    written += paths
     notes = []
     if HERE not in sys.path:
         sys.path.insert(0, HERE)
@@ -544,10 +681,15 @@ def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_d
         plot_seed_curves = None
         notes.append(f"training curves not drawn: {e}")
     if plot_seed_curves is not None:
-        figures, more = draw_curves(runs, out_dir, controllers, curves, smooth_episodes, plot_seed_curves)
-        written += figures
+        lambda_figure = draw_lagrangian(evaluated, lambdas, out_dir, controllers or curves)
+        figures, more = draw_curves(runs, out_dir, controllers, curves, smooth_episodes, plot_seed_curves,
+                                    keep=lambda_figure)
+        written += figures + lambda_figure
         notes += more
-    evaluated = evaluated_runs(runs, skipped)
+        stale = os.path.join(out_dir, "curves", "lagrangian.png")
+        if not lambda_figure and not controllers and os.path.exists(stale):
+            os.remove(stale)
+            print(f"collect: removed {stale} (no controller logs a lambda now)", file=sys.stderr)
     if plot_seed_curves is not None:
         import episode_figures
         try:
@@ -566,7 +708,7 @@ def collect(sweep_dir, out_dir, controllers=None, smooth_episodes=20, policies_d
             print(f"collect: {path} holds the policy of run {run_id}, copied now as {target}; "
                   f"delete the old copy", file=sys.stderr)
     path = os.path.join(out_dir, "summary.md")
-    write_text(path, markdown(summary, read_paper_results(), skipped, notes))
+    write_text(path, markdown(summary, read_paper_results(), skipped, notes, optional))
     written.insert(2, path)
     for run_id, reason in skipped:
         print(f"collect: {run_id}: {reason}", file=sys.stderr)

@@ -3,8 +3,10 @@
 A run's definition (run.json) names its config file, not what the file says, so an edited config file would
 otherwise pass unnoticed: a finished run would stand in the tables for a configuration it never trained. The
 check resolves the entry as the trainer would (`agent print-config --config C --set ... --set train.seed=N`)
-and compares every key with the run's own train/config.toml. A key the run's file lacks (added to the agent
-after the run trained) must be at its default, which by the project's rule keeps the earlier behaviour.
+and compares every key with the run's own train/config.toml, as the agent reads that file now (so that a value
+an older agent wrote in a form the agent still reads, such as eval.longitudinal_shield = false for "policy",
+counts as what it means). A key the run's file lacks (added to the agent after the run trained) must be at its
+default, which by the project's rule keeps the earlier behaviour.
 """
 import os
 import subprocess
@@ -50,6 +52,16 @@ def differences(expected, recorded, defaults):
     return found
 
 
+def as_read_now(train_config_path, recorded):
+    """The run file's keys (flat) with the values the agent reads from it now; the file's own values where the
+    agent cannot read the file (a key it no longer knows: the comparison then names that key)."""
+    try:
+        read = flatten(_print_config(["--config", train_config_path]))
+    except RuntimeError:
+        return recorded
+    return {key: read.get(key, value) for key, value in recorded.items()}
+
+
 def check(run, train_config_path):
     """Raises RuntimeError listing every key where train_config_path disagrees with what `run` resolves to."""
     try:
@@ -57,6 +69,7 @@ def check(run, train_config_path):
             recorded = flatten(tomllib.load(f))
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise RuntimeError(f"{train_config_path}: cannot read the run's config: {e}") from None
+    recorded = as_read_now(train_config_path, recorded)
     args = ["--config", run.config_path()]
     for s in (*run.sets, f"train.seed={run.seed}"):
         args += ["--set", s]

@@ -2,7 +2,9 @@
 
 Each run is a task (run_task.py) in a session of its own, with its own SUMO + bridge stacks on free
 ports. Ctrl-C (or SIGTERM) stops starting runs and passes SIGINT to the running ones: their trainings
-save a checkpoint and the next `run` resumes them. Finished runs are never run again.
+save a checkpoint and the next `run` resumes them. Finished runs are never run again. An evaluation of
+another run's policy (a shield-off counterfactual) starts once that run has trained; when that run fails,
+it is left for the next `run`.
 """
 import os
 import signal
@@ -23,6 +25,14 @@ def unfinished_runs(sweep):
     started = [r for r in todo if r.kind == "policy" and states[r.id]]
     fresh = [r for r in todo if r.kind == "policy" and not states[r.id]]
     return started + fresh + [r for r in todo if r.kind != "policy"]
+
+
+def readiness(sweep, run, waiting_ids):
+    """Whether a run can start now: "ready", "wait" (its policy's run is still queued or running:
+    waiting_ids) or "blocked" (that run is neither trained nor going to be in this pass)."""
+    if not run.source or run_state.is_trained(sweep, sweep.run(run.source)):
+        return "ready"
+    return "wait" if run.source in waiting_ids else "blocked"
 
 
 def say(message):
@@ -52,9 +62,19 @@ def run_local(sweep, parallel):
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     queue = list(todo)
+    blocked = []
     while queue or running:
         while queue and len(running) < parallel and not stop["requested"]:
-            run = queue.pop(0)
+            waiting_ids = {r.id for r in queue} | {r.id for _p, r, _t in running.values()}
+            ready = [r for r in queue if readiness(sweep, r, waiting_ids) == "ready"]
+            for r in [r for r in queue if readiness(sweep, r, waiting_ids) == "blocked"]:
+                queue.remove(r)
+                blocked.append(r.id)
+                say(f"{r.id} not started: run {r.source}, whose policy it evaluates, did not train")
+            if not ready:
+                break  # the rest waits for a training under way
+            run = ready[0]
+            queue.remove(run)
             cmd = [sys.executable, os.path.join(HERE, "sweep.py"), "task", sweep.path, run.id]
             proc = subprocess.Popen(cmd, start_new_session=True, stdin=subprocess.DEVNULL)
             running[proc.pid] = (proc, run, time.time())
@@ -83,7 +103,8 @@ def run_local(sweep, parallel):
     say(f"{len(sweep.runs) - left} of {len(sweep.runs)} runs done"
         + (f"; failed: {', '.join(failed)}" if failed else "")
         + (f"; interrupted: {', '.join(interrupted)}" if interrupted else "")
+        + (f"; not started (their policy's run did not train): {', '.join(blocked)}" if blocked else "")
         + ("; continue with the same command" if left else ""))
     if stop["requested"] or interrupted:
         return 130
-    return 1 if failed else 0
+    return 1 if failed or blocked else 0

@@ -5,7 +5,9 @@ episodic cost, lambda and collision rate against environment steps, with a min-m
 usage: /usr/bin/python3 sweep/plot_seed_curves.py SWEEP_DIR --out PNG [--controllers a,b,c] [--smooth 20]
 Each seed's curve is smoothed over episodes (plots/plot_training.py's moving average) and interpolated
 onto a grid of steps that every seed of the label covers. The return axis is symmetric-log: the early
-returns of tens of thousands below zero would flatten the late differences on a linear axis.
+returns of tens of thousands below zero would flatten the late differences on a linear axis. The cost is
+the episode's TTC cost steps: episodes.csv's ttc_cost where it has that column (its cost is then the cost
+the method constrains), else its cost. Evaluation-only runs have no training to draw.
 """
 import argparse
 import math
@@ -37,9 +39,11 @@ def seed_curves(train_dir, smooth_episodes):
     # Episodes a bridge failure cut short (interrupted = 1) ended neither normally nor in a collision.
     eps = [e for e in read_csv(path) if e.get("interrupted", "0") != "1"]
     parsed = []  # (step, return, cost, collided) per finished episode
+    cost_column = "ttc_cost" if eps and "ttc_cost" in eps[0] else "cost"
     for index, e in enumerate(eps):
         try:
-            parsed.append((int(e["global_step"]), float(e["return"]), float(e["cost"]), float(e["collided"])))
+            parsed.append((int(e["global_step"]), float(e["return"]), float(e[cost_column]),
+                           float(e["collided"])))
         except (KeyError, TypeError, ValueError) as err:  # TypeError: a short row
             if index == len(eps) - 1:  # the line the trainer is writing right now
                 break
@@ -164,7 +168,7 @@ def plot_runs(runs, out_png, controllers=None, smooth_episodes=20, title=None):
         labels = list(dict.fromkeys(controllers))
     finished, running, missing = {}, {}, []  # label -> [seed curves]
     for run in sorted(runs, key=lambda r: (r.controller, r.seed is not None, r.seed or 0)):
-        if run.controller not in labels or run.kind == "sumo_driver":
+        if run.controller not in labels or run.kind != "policy":
             continue
         if not os.path.exists(os.path.join(run.train_dir(), "episodes.csv")):
             missing.append((run.run_id, "no train/episodes.csv"))

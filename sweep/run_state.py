@@ -6,6 +6,7 @@
 <sweep>/runs/<run_id>/train/        the agent's run folder (config.toml, progress.csv, checkpoints/, policy.lcp)
 <sweep>/runs/<run_id>/eval/         the evaluation (eval.csv, eval.md, eval_episodes.csv)
 """
+import hashlib
 import json
 import os
 import socket
@@ -51,7 +52,7 @@ def check_definition(sweep, run, rewrite=True):
     entry's config file and overrides resolve to now. Returns None without a run.json, "same" when it holds the
     entry's definition, "reworded" for a trained run whose entry now names its configuration otherwise (other
     overrides that resolve to what it trained with): it keeps its folder, and (with rewrite) its run.json takes
-    the new definition."""
+    the new definition. An evaluation-only run whose policy file changed since its evaluation is refused too."""
     d = run_dir(sweep, run)
     path = os.path.join(d, "run.json")
     existing = _read_json(path)
@@ -61,17 +62,47 @@ def check_definition(sweep, run, rewrite=True):
     trained = run.kind == "policy" and os.path.isfile(trained_config)
     if trained:
         config_check.check(run, trained_config)
+    if run.kind == "eval":
+        _check_evaluated_policy(sweep, run)
     if existing != run.definition():
         same_run = all(existing.get(k) == v for k, v in run.definition().items() if k not in ("config", "set"))
         if not (trained and same_run):
             raise RuntimeError(
                 f"{path} was made for another definition of run '{run.id}':\n  on disk: {json.dumps(existing)}\n"
                 f"  in {sweep.path}: {json.dumps(run.definition())}\n"
-                f"give the changed entry another label, or delete {d} to train it again")
+                f"give the changed entry another label, or delete {d} to "
+                f"{'evaluate' if run.kind == 'eval' else 'train'} it again")
         if rewrite:
             _write_json(path, run.definition())  # what it trained with, as the entry names it now
         return "reworded"
     return "same"
+
+
+def is_trained(sweep, run):
+    """Whether a training run has its policy: done, or trained and evaluating (or stopped in its evaluation)."""
+    st = read_state(sweep, run)
+    return st.get("state") == DONE or bool(st.get("trained"))
+
+
+def evaluated_policy(sweep, run):
+    """Kind "eval": the policy file it evaluates (the source run's train/policy.lcp, or its file)."""
+    if run.source:
+        return os.path.join(run_dir(sweep, sweep.run(run.source)), "train", "policy.lcp")
+    return run.policy_path()
+
+
+def _check_evaluated_policy(sweep, run):
+    """Refuses an evaluation-only run whose policy file changed since it was evaluated (the SHA-256 its
+    state.json records): its rows would stand for a policy they do not come from."""
+    recorded = read_state(sweep, run).get("policy_sha256")
+    path = evaluated_policy(sweep, run)
+    if not recorded or not os.path.isfile(path):
+        return
+    with open(path, "rb") as f:
+        now = hashlib.sha256(f.read()).hexdigest()
+    if now != recorded:
+        raise RuntimeError(f"run '{run.id}' evaluated another policy than {path} holds now (SHA-256 {recorded[:12]}... "
+                           f"then, {now[:12]}... now): delete {run_dir(sweep, run)} to evaluate it again")
 
 
 def prepare_run(sweep, run):

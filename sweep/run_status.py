@@ -23,8 +23,12 @@ def describe(sweep, run, queue):
     in_queue = queue.get(task) if (queue is not None and task) else None
     progress = _progress_text(sweep, run)
     if state == run_state.DONE:
+        if run.kind != "policy":
+            return "done", f"evaluation only, {st.get('eval_s', 0) / 60:.1f} min"
         return "done", f"training {st.get('train_s', 0) / 60:.1f} min, evaluation {st.get('eval_s', 0) / 60:.1f} min"
     if not state:
+        if run.source and not run_state.is_trained(sweep, sweep.run(run.source)):
+            return "pending", f"not started; evaluates the policy of {run.source} once that has trained"
         return "pending", "not started"
     if in_queue == "PENDING":
         return "pending", f"slurm task {task} waiting for a node" + (f"; at {progress}" if progress else "")

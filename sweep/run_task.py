@@ -3,11 +3,14 @@
 The same task runs under `sweep.sh run --local N` and as a Slurm array task. It is safe to start again at
 any point: a finished run is skipped, a trained one goes straight to its evaluation, an interrupted
 training resumes from train/checkpoints/latest.ckpt (the replay buffer included), an interrupted
-evaluation starts over. A lock on the run folder keeps two tasks off the same run.
+evaluation starts over. A lock on the run folder keeps two tasks off the same run. An evaluation-only run
+(kind "eval") evaluates a policy file, or the policy another run of the sweep trained (which has to be
+trained first: the task fails, naming it, otherwise), and records the policy's SHA-256 in its state.
 
 SIGINT or SIGTERM: the training saves a checkpoint and the task exits with 130 (state "interrupted").
 """
 import fcntl
+import hashlib
 import os
 import shutil
 import signal
@@ -100,8 +103,25 @@ class Task:
             cmd += ["--set", s]
         return self.call(cmd)
 
-    def evaluate(self):
-        """Evaluates the trained policy (or SUMO's driver) into eval/; returns the exit code."""
+    def eval_inputs(self):
+        """Kind "eval": (policy file, config file) it evaluates; RuntimeError naming what is missing."""
+        run = self.run
+        if not run.source:
+            policy, config = run.policy_path(), run.config_path()
+        else:
+            source = self.sweep.run(run.source)
+            train_dir = os.path.join(run_state.run_dir(self.sweep, source), "train")
+            policy, config = os.path.join(train_dir, "policy.lcp"), os.path.join(train_dir, "config.toml")
+            if not run_state.is_trained(self.sweep, source):
+                raise RuntimeError(f"run {source.id} has not trained its policy yet (evaluate after it)")
+        for what, path in (("policy file", policy), ("config file", config)):
+            if not os.path.isfile(path):
+                raise RuntimeError(f"the {what} {path} is missing")
+        return policy, config
+
+    def evaluate(self, inputs=None):
+        """Evaluates the trained policy, SUMO's driver or (kind "eval") inputs = (policy, config) into eval/;
+        returns the exit code."""
         eval_dir = os.path.join(self.dir, "eval")
         if os.path.isdir(eval_dir):
             shutil.rmtree(eval_dir)  # an evaluation cut short starts over
@@ -109,14 +129,19 @@ class Task:
         cmd = [os.path.join(REPO_ROOT, "launch_scripts", "eval.sh"), "--bridges", str(sweep.eval_bridges),
                "--out", eval_dir, "--episodes", str(sweep.eval_episodes),
                "--densities", ",".join(f"{d:g}" for d in sweep.eval_densities)]
+        sets = sweep.eval_sets
         if self.run.kind == "sumo_driver":
             cmd += ["--sumo-driver-only"]
+        elif self.run.kind == "eval":
+            policy, config = inputs
+            cmd += ["--no-sumo-driver", "--policy", f"{self.run.label}={policy}", "--config", config]
+            sets = self.run.sets  # the sweep's [eval] set, then the entry's
         else:
             train_dir = os.path.join(self.dir, "train")
             # The run's own [env] settings hold in its evaluation too.
             cmd += ["--no-sumo-driver", "--policy", f"{self.run.label}={train_dir}/policy.lcp",
                     "--config", os.path.join(train_dir, "config.toml")]
-        for s in sweep.eval_sets:
+        for s in sets:
             cmd += ["--set", s]
         return self.call(cmd)
 
@@ -140,6 +165,7 @@ class Task:
             job = f"{os.environ['SLURM_ARRAY_JOB_ID']}_{os.environ.get('SLURM_ARRAY_TASK_ID', '')} (job {job})"
         common = {"host": run_state.this_host(), "pid": os.getpid(), "slurm_job": job,
                   "attempts": int(state.get("attempts", 0)) + 1, "reason": ""}
+        inputs = None  # kind "eval": (policy, config) it evaluates
         if self.run.kind == "policy" and not state.get("trained"):
             state = run_state.write_state(self.sweep, self.run, "training", **common)
             start = time.time()
@@ -156,10 +182,20 @@ class Task:
                 self.say(f"failed: {reason} (see {self.log_path})")
                 return 1
             state = run_state.write_state(self.sweep, self.run, "evaluating", trained=True, train_s=round(train_s, 1))
+        elif self.run.kind == "eval":
+            try:
+                inputs = self.eval_inputs()
+            except RuntimeError as e:
+                run_state.write_state(self.sweep, self.run, "failed", **dict(common, reason=str(e)))
+                self.say(f"failed: {e}")
+                return 1
+            with open(inputs[0], "rb") as f:
+                digest = hashlib.sha256(f.read()).hexdigest()
+            state = run_state.write_state(self.sweep, self.run, "evaluating", policy_sha256=digest, **common)
         else:
             state = run_state.write_state(self.sweep, self.run, "evaluating", **common)
         start = time.time()
-        code = self.evaluate()
+        code = self.evaluate(inputs)
         eval_s = round(time.time() - start, 1)
         if self.stopping or code == EXIT_INTERRUPTED:
             run_state.write_state(self.sweep, self.run, "interrupted", reason="stopped during evaluation (runs again)")
@@ -171,7 +207,8 @@ class Task:
             self.say(f"failed: {reason} (see {self.log_path})")
             return 1
         run_state.write_state(self.sweep, self.run, run_state.DONE, eval_s=eval_s, reason="")
-        self.say(f"done (training {state.get('train_s', 0) / 60:.1f} min, evaluation {eval_s / 60:.1f} min)")
+        trained = f"training {state.get('train_s', 0) / 60:.1f} min, " if self.run.kind == "policy" else ""
+        self.say(f"done ({trained}evaluation {eval_s / 60:.1f} min)")
         return 0
 
 

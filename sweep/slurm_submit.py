@@ -5,7 +5,8 @@ into the sweep folder, which must be on a file system every node sees, with the 
 build/. Tasks are submitted with --requeue (Slurm requeues them when preempted or when their node
 fails); with a --time limit, Slurm signals the batch script --signal-lead-s before the limit, the
 training saves a checkpoint, and the task requeues itself. Either way the task continues from its
-checkpoint.
+checkpoint. Evaluations of another run's policy whose run has not trained yet go into a second job array
+that starts after the tasks that train those runs have ended (--dependency=afterany).
 """
 import os
 import shlex
@@ -42,9 +43,11 @@ def job_name(sweep):
     return f"lc-{sweep.name}"
 
 
-def batch_script(sweep, runs_file, options):
-    """The sbatch script for the runs listed in runs_file (one run id per line; array index = line - 1)."""
-    n = sum(1 for line in open(runs_file) if line.strip())
+def batch_script(sweep, runs_file, options, dependency=""):
+    """The sbatch script for the runs listed in runs_file (one run id per line; array index = line - 1);
+    dependency: an sbatch --dependency value ("" for none)."""
+    with open(runs_file) as f:
+        n = sum(1 for line in f if line.strip())
     array = f"0-{n - 1}" + (f"%{options['max_parallel']}" if options["max_parallel"] else "")
     logs = os.path.join(sweep.out_dir, "slurm", "logs")
     lines = ["#!/bin/bash",
@@ -54,6 +57,8 @@ def batch_script(sweep, runs_file, options):
              "#SBATCH --requeue",
              "#SBATCH --open-mode=append",
              f"#SBATCH --output={logs}/%A_%a.out"]
+    if dependency:
+        lines.append(f"#SBATCH --dependency={dependency}")
     if options["time"]:
         lines.append(f"#SBATCH --time={options['time']}")
         lines.append(f"#SBATCH --signal=B:USR1@{options['signal_lead_s']}")
@@ -123,25 +128,55 @@ def submit(sweep, options, dry_run=False):
     if not todo:
         print(f"sweep: nothing to submit ({len(sweep.runs)} runs: done or queued)")
         return 0
+    first, later = split_by_dependency(sweep, todo)
+    stamp = time.strftime("%Y%m%d_%H%M%S")
+    job = None
+    if first:
+        job = submit_array(sweep, first, options, dry_run, stamp)
+        if job is None:
+            return 1
+    if later:
+        # The trainings they wait for: in the array just submitted, or held in Slurm's queue already.
+        jobs = {job} if job and any(r.source in {f.id for f in first} for r in later) else set()
+        for r in later:
+            task = run_state.read_state(sweep, sweep.run(r.source)).get("slurm_task", "")
+            if r.source in held and task:
+                jobs.add(task.split("_")[0])
+        dependency = "afterany:" + ":".join(sorted(jobs)) if jobs else ""
+        if dry_run and first:
+            dependency = "afterany:<the job array above>"
+        if submit_array(sweep, later, options, dry_run, stamp + "_evals", dependency) is None:
+            return 1
+    return 0
+
+
+def split_by_dependency(sweep, todo):
+    """(runs that can start now, evaluations of a policy whose run has not trained yet)."""
+    later = [r for r in todo if r.source and not run_state.is_trained(sweep, sweep.run(r.source))]
+    return [r for r in todo if r not in later], later
+
+
+def submit_array(sweep, todo, options, dry_run, stamp, dependency=""):
+    """Writes and submits one job array of these runs (with an sbatch --dependency); returns its job id
+    ("" for a dry run), None when sbatch refused it."""
     slurm_dir = os.path.join(sweep.out_dir, "slurm")
     os.makedirs(os.path.join(slurm_dir, "logs"), exist_ok=True)
-    stamp = time.strftime("%Y%m%d_%H%M%S")
     runs_file = os.path.join(slurm_dir, f"array_{stamp}.runs")
     with open(runs_file, "w") as f:
         f.write("".join(r.id + "\n" for r in todo))
-    script = batch_script(sweep, runs_file, options)
+    script = batch_script(sweep, runs_file, options, dependency)
     script_path = os.path.join(slurm_dir, f"array_{stamp}.sbatch")
     with open(script_path, "w") as f:
         f.write(script)
     if dry_run:
         print(script, end="")
         print(f"# dry run: not submitted ({len(todo)} tasks; script kept in {script_path})")
-        return 0
+        return ""
     submitted_unix = time.time()
     out = subprocess.run(["sbatch", "--parsable", script_path], capture_output=True, text=True, cwd=REPO_ROOT)
     if out.returncode != 0:
         print(f"sweep: sbatch refused the job array: {out.stderr.strip() or out.stdout.strip()}")
-        return 1
+        return None
     job = out.stdout.strip().split(";")[0]
     for i, r in enumerate(todo):
         st = run_state.read_state(sweep, r)
@@ -150,7 +185,9 @@ def submit(sweep, options, dry_run=False):
         else:
             run_state.write_state(sweep, r, "queued", slurm_task=f"{job}_{i}")
     with open(os.path.join(slurm_dir, "submissions.log"), "a") as f:
-        f.write(f"{stamp} job {job}: {len(todo)} tasks, {script_path}\n")
-    print(f"sweep: submitted job array {job} ({len(todo)} tasks: {', '.join(r.id for r in todo)}); "
+        f.write(f"{stamp} job {job}: {len(todo)} tasks, {script_path}"
+                + (f", --dependency={dependency}" if dependency else "") + "\n")
+    after = f", after {dependency.split(':', 1)[1]}" if dependency else ""
+    print(f"sweep: submitted job array {job} ({len(todo)} tasks{after}: {', '.join(r.id for r in todo)}); "
           f"logs in {slurm_dir}/logs; follow with: launch_scripts/sweep.sh status {sweep.path}")
-    return 0
+    return job

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
-"""Sweeps: many trainings (configurations x seeds), each followed by its evaluation, on this machine or on a
-Slurm cluster, continued after any interruption with the same command; then one set of tables.
+"""Sweeps: many trainings (configurations x seeds), each followed by its evaluation, and evaluations of policies
+without training (policy files, or a trained run's policy with its longitudinal shield off), on this machine or
+on a Slurm cluster, continued after any interruption with the same command; then one set of tables.
 
 usage (through launch_scripts/sweep.sh):
   sweep.sh run SWEEP_FILE --local N          run the unfinished runs here, N at a time
@@ -13,7 +14,7 @@ usage (through launch_scripts/sweep.sh):
                                              episode figures; with --policies each run's policy as
                                              DIR/<controller>_s<seed>.lcp (controller: report_as
                                              or the label)
-  sweep.sh list SWEEP_FILE                   the runs the file expands to (id, config, --set overrides)
+  sweep.sh list SWEEP_FILE                   the runs the file expands to (id, config or policy, --set overrides)
   sweep.sh check SWEEP_FILE                  whether every started run's folder still matches its entry (after
                                              an edit of the file or of a config), changing nothing
   sweep.sh checkpoints SWEEP_FILE            the newest checkpoint of every started, unfinished run, one path a
@@ -122,7 +123,12 @@ def main(argv=None):
         if args.command == "list":
             for r in sweep.runs:
                 reported = f"  (reported as {r.controller})" if r.report_as else ""
-                print(f"{r.id}  {r.config or '(SUMO driver)'}  {' '.join(r.sets)}{reported}")
+                if r.kind == "eval":
+                    policy = f"the policy of {r.source}" if r.source else r.policy
+                    config = f"  --config {r.config}" if r.config else ""
+                    print(f"{r.id}  (evaluation only) {policy}{config}  {' '.join(r.sets)}{reported}")
+                else:
+                    print(f"{r.id}  {r.config or '(SUMO driver)'}  {' '.join(r.sets)}{reported}")
             return 0
         if args.command == "check":
             return check_runs(sweep)
@@ -134,7 +140,7 @@ def main(argv=None):
         if args.command == "collect":
             import collect
             out = args.out or os.path.join(sweep.out_dir, "collected")
-            report_as = {r.id: r.report_as for r in sweep.runs if r.report_as}
+            report_as = {r.id: r.controller for r in sweep.runs if r.controller != r.label}
             written = collect.collect(sweep.out_dir, out, policies_dir=args.policies, report_as=report_as,
                                       curves=list(sweep.curves) or None)
             for path in written:

@@ -1,8 +1,10 @@
 """Reads a sweep file (TOML) and expands it into the runs of the sweep.
 
 A sweep is a list of runs. A run is one training (a config file, `--set` overrides, a seed) followed by
-its evaluation, or the evaluation of SUMO's own driver (run id "sumo"). The file format is documented in
-sweep/README.md and in the example sweeps in sweep/examples/.
+its evaluation, the evaluation of SUMO's own driver (run id "sumo"), or an evaluation only: of a policy
+file, or of another run's trained policy with other evaluation overrides (the counterfactual with the
+longitudinal shield off). The file format is documented in sweep/README.md and in the example sweeps in
+sweep/examples/.
 """
 import dataclasses
 import itertools
@@ -13,6 +15,9 @@ import tomllib
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LABEL_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 SUMO_DRIVER_ID = "sumo"  # the run id and label of SUMO's own driver
+SHIELD_OFF_SUFFIX = "_shield_off"  # label (and controller) of a policy evaluated with its shield off
+SHIELD_OFF_SET = 'eval.longitudinal_shield="off"'  # the agent eval override of those evaluations
+POLICY_MAGIC = b"LCPOLICY"  # first bytes of an exported policy file (agent/core/binary_io.hpp)
 
 
 class SweepFileError(ValueError):
@@ -24,10 +29,14 @@ class Run:
     id: str                 # run folder name: <label>_s<seed>, or "sumo"
     label: str              # controller label in the tables
     seed: int | None        # training seed (None for SUMO's driver)
-    kind: str               # "policy" (train, then evaluate) or "sumo_driver" (evaluate only)
-    config: str             # agent config file, relative to the repository root ("" for SUMO's driver)
-    sets: tuple = ()        # agent --set overrides, in order (sweep-wide ones first)
+    kind: str               # "policy" (train, then evaluate), "sumo_driver" or "eval" (evaluate only)
+    config: str             # agent config file, relative to the repository root ("" for SUMO's driver and
+                            # for an evaluation of another run's policy, which uses that run's train/config.toml)
+    sets: tuple = ()        # agent --set overrides, in order (sweep-wide ones first): the training's for a
+                            # "policy" run, the evaluation's for the others
     report_as: str = ""     # the controller name collect reports the run under ("": its label)
+    policy: str = ""        # kind "eval": the policy file, relative to the repository root ("" with source)
+    source: str = ""        # kind "eval": the id of the sweep's run whose trained policy it evaluates
 
     def config_path(self):
         """The config file, absolute (the file gives it relative to the repository root)."""
@@ -38,11 +47,20 @@ class Run:
         """The run's name in collect's tables and policy file names: report_as, else the label."""
         return self.report_as or self.label
 
+    def policy_path(self):
+        """Kind "eval" with a policy file: the file, absolute ("" otherwise)."""
+        if not self.policy:
+            return ""
+        return self.policy if os.path.isabs(self.policy) else os.path.join(REPO_ROOT, self.policy)
+
     def definition(self):
         """What identifies the run: a second `run` refuses a run folder whose definition differs (report_as
         is not part of it: it renames the run's rows, it does not change the run)."""
-        return {"id": self.id, "label": self.label, "seed": self.seed, "kind": self.kind,
-                "config": self.config, "set": list(self.sets)}
+        d = {"id": self.id, "label": self.label, "seed": self.seed, "kind": self.kind,
+             "config": self.config, "set": list(self.sets)}
+        if self.kind == "eval":
+            d.update(policy=self.policy, source=self.source)
+        return d
 
 
 @dataclasses.dataclass(frozen=True)
@@ -127,25 +145,87 @@ def _value_text(v):
     raise TypeError(v)
 
 
-def _expand_list_entry(entry, index, path, common_sets):
+def shield_off_copy(run, eval_sets):
+    """The evaluation of a run's policy (trained or a file) with its longitudinal shield off: label and
+    controller <label>_shield_off, the sweep's evaluation overrides and then eval.longitudinal_shield="off"."""
+    label = run.label + SHIELD_OFF_SUFFIX
+    report_as = run.report_as + SHIELD_OFF_SUFFIX if run.report_as else ""
+    if run.kind == "policy":
+        return Run(f"{label}_s{run.seed}", label, run.seed, "eval", "", eval_sets + (SHIELD_OFF_SET,), report_as,
+                   source=run.id)
+    return Run(f"{label}_s{run.seed}", label, run.seed, "eval", run.config, run.sets + (SHIELD_OFF_SET,), report_as,
+               policy=run.policy)
+
+
+def _with_shield_off(runs, entry, path, where, eval_sets):
+    """The entry's runs, each followed by its shield-off evaluation when the entry says shield_off = true."""
+    if not _take(entry, "shield_off", bool, False, path, where):
+        return runs
+    return [x for r in runs for x in (r, shield_off_copy(r, eval_sets))]
+
+
+def _expand_list_entry(entry, index, path, common_sets, eval_sets):
     where = f"runs[{index}]"
     label = _check_label(_take(entry, "label", str, None, path, where) or "", path, f"{where}.label")
     config = _config_path(_take(entry, "config", str, None, path, where) or "", path, f"{where}.config")
     sets = common_sets + _strings(entry, "set", path, where)
-    unknown = set(entry) - {"label", "config", "set", "seeds", "report_as"}
+    known = ("label", "config", "set", "seeds", "report_as", "shield_off")
+    unknown = set(entry) - set(known)
     if unknown:
-        raise _err(path, where, f"unknown key(s) {sorted(unknown)} (known: label, config, set, seeds, report_as)")
+        raise _err(path, where, f"unknown key(s) {sorted(unknown)} (known: {', '.join(known)})")
     report_as = _take(entry, "report_as", str, "", path, where)
     if report_as:
         _check_label(report_as, path, f"{where}.report_as")
-    return [Run(f"{label}_s{s}", label, s, "policy", config, sets, report_as) for s in _seeds(entry, path, where)]
+    runs = [Run(f"{label}_s{s}", label, s, "policy", config, sets, report_as) for s in _seeds(entry, path, where)]
+    return _with_shield_off(runs, entry, path, where, eval_sets)
 
 
-def _expand_grid_entry(entry, index, path, common_sets):
-    where = f"grid[{index}]"
-    unknown = set(entry) - {"label", "configs", "set", "seeds", "axes"}
+def _seed_path(template, seed, path, where, what):
+    """A file path of an [[evals]] entry for one seed ({seed} replaced), checked to exist."""
+    try:
+        value = template.format(seed=seed)
+    except (KeyError, IndexError, ValueError):
+        raise _err(path, where, f"'{template}': the only placeholder is {{seed}}") from None
+    full = value if os.path.isabs(value) else os.path.join(REPO_ROOT, value)
+    if not os.path.isfile(full):
+        raise _err(path, where, f"{what} '{value}' (seed {seed}) not found (paths are relative to the repository root)")
+    return value, full
+
+
+def _expand_eval_entry(entry, index, path, eval_sets):
+    """An [[evals]] entry: existing policy files evaluated with their configs, one run per seed."""
+    where = f"evals[{index}]"
+    known = ("label", "policy", "config", "seeds", "set", "report_as", "shield_off")
+    unknown = set(entry) - set(known)
     if unknown:
-        raise _err(path, where, f"unknown key(s) {sorted(unknown)} (known: label, configs, set, seeds, axes)")
+        raise _err(path, where, f"unknown key(s) {sorted(unknown)} (known: {', '.join(known)})")
+    label = _check_label(_take(entry, "label", str, None, path, where) or "", path, f"{where}.label")
+    report_as = _take(entry, "report_as", str, "", path, where)
+    if report_as:
+        _check_label(report_as, path, f"{where}.report_as")
+    for key in ("policy", "config"):
+        if not _take(entry, key, str, "", path, where):
+            raise _err(path, f"{where}.{key}", f"give the {key} file, e.g. {key} = \"results/policies/x_s{{seed}}."
+                                               f"{'lcp' if key == 'policy' else 'toml'}\"")
+    sets = eval_sets + _strings(entry, "set", path, where)
+    runs = []
+    for seed in _seeds(entry, path, where):
+        policy, full = _seed_path(entry["policy"], seed, path, f"{where}.policy", "policy file")
+        with open(full, "rb") as f:
+            if f.read(len(POLICY_MAGIC)) != POLICY_MAGIC:
+                raise _err(path, f"{where}.policy", f"'{policy}' (seed {seed}) is not an exported policy "
+                                                    f"(no {POLICY_MAGIC.decode()} header)")
+        config, _ = _seed_path(entry["config"], seed, path, f"{where}.config", "config file")
+        runs.append(Run(f"{label}_s{seed}", label, seed, "eval", config, sets, report_as, policy=policy))
+    return _with_shield_off(runs, entry, path, where, eval_sets)
+
+
+def _expand_grid_entry(entry, index, path, common_sets, eval_sets):
+    where = f"grid[{index}]"
+    known = ("label", "configs", "set", "seeds", "axes", "shield_off")
+    unknown = set(entry) - set(known)
+    if unknown:
+        raise _err(path, where, f"unknown key(s) {sorted(unknown)} (known: {', '.join(known)})")
     configs = _take(entry, "configs", list, None, path, where)
     if not configs or not all(isinstance(c, str) for c in configs):
         raise _err(path, f"{where}.configs", "give a non-empty list of config files")
@@ -177,7 +257,7 @@ def _expand_grid_entry(entry, index, path, common_sets):
             _check_label(label, path, f"{where}.label")
             combo_sets = tuple(f"{k}={_value_text(v)}" for k, v in zip(keys, combo))
             runs += [Run(f"{label}_s{s}", label, s, "policy", config, sets + combo_sets) for s in seeds]
-    return runs
+    return _with_shield_off(runs, entry, path, where, eval_sets)
 
 
 def load(path):
@@ -190,9 +270,10 @@ def load(path):
         raise SweepFileError(f"{path}: no such sweep file") from None
     except tomllib.TOMLDecodeError as e:
         raise SweepFileError(f"{path}: not valid TOML: {e}") from None
-    unknown = set(doc) - {"sweep", "train", "eval", "slurm", "runs", "grid"}
+    unknown = set(doc) - {"sweep", "train", "eval", "slurm", "runs", "grid", "evals"}
     if unknown:
-        raise _err(path, "top level", f"unknown table(s) {sorted(unknown)} (known: sweep, train, eval, slurm, runs, grid)")
+        raise _err(path, "top level", f"unknown table(s) {sorted(unknown)} (known: sweep, train, eval, slurm, runs, "
+                                      "grid, evals)")
     sweep_t = _take(doc, "sweep", dict, {}, path, "top level")
     train_t = _take(doc, "train", dict, {}, path, "top level")
     eval_t = _take(doc, "eval", dict, {}, path, "top level")
@@ -231,11 +312,13 @@ def load(path):
 
     runs = [Run(SUMO_DRIVER_ID, SUMO_DRIVER_ID, None, "sumo_driver", "", eval_sets)] if sumo_driver else []
     for i, entry in enumerate(_take(doc, "runs", list, [], path, "top level")):
-        runs += _expand_list_entry(entry, i, path, common_sets)
+        runs += _expand_list_entry(entry, i, path, common_sets, eval_sets)
     for i, entry in enumerate(_take(doc, "grid", list, [], path, "top level")):
-        runs += _expand_grid_entry(entry, i, path, common_sets)
-    if not any(r.kind == "policy" for r in runs):
-        raise _err(path, "runs", "no training runs: add a [[runs]] or [[grid]] table")
+        runs += _expand_grid_entry(entry, i, path, common_sets, eval_sets)
+    for i, entry in enumerate(_take(doc, "evals", list, [], path, "top level")):
+        runs += _expand_eval_entry(entry, i, path, eval_sets)
+    if not any(r.kind in ("policy", "eval") for r in runs):
+        raise _err(path, "runs", "no policy to train or evaluate: add a [[runs]], [[grid]] or [[evals]] table")
     seen = {}
     for r in runs:
         if r.id in seen:

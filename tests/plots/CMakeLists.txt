@@ -13,3 +13,9 @@ add_test(NAME plots_close_following COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SO
 set_tests_properties(plots_close_following PROPERTIES LABELS "python" TIMEOUT 60)
 add_test(NAME plots_ablation_table COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_ablation_table.py)
 set_tests_properties(plots_ablation_table PROPERTIES LABELS "python" TIMEOUT 60)
+# plots/seed_stats.py: IQM, stratified bootstrap, exact sign-flip test and Holm on known cases (label python).
+add_test(NAME plots_seed_stats COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_seed_stats.py)
+set_tests_properties(plots_seed_stats PROPERTIES LABELS "python" TIMEOUT 60)
+# plots/safety_aims.py and plots/safety_stats.py: each aim across its boundary, pairs by seed (label python).
+add_test(NAME plots_safety_stats COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_safety_stats.py)
+set_tests_properties(plots_safety_stats PROPERTIES LABELS "python" TIMEOUT 60)

@@ -13,3 +13,11 @@ set_tests_properties(sweep_local PROPERTIES LABELS "sumo;sweep" TIMEOUT 600)
 # The same tiny sweep as a job array on a single-node Slurm started by the test (label slurm; as root).
 add_test(NAME sweep_slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_slurm.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(sweep_slurm PROPERTIES LABELS "slurm;sumo;sweep" TIMEOUT 1200)
+# sweep/collect.py on the safety study's inputs: the safety columns (and older files without them), lambda's table
+# and figure, evaluation-only runs (label python). No SUMO needed.
+add_test(NAME sweep_collect_safety COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_collect_safety.py)
+set_tests_properties(sweep_collect_safety PROPERTIES LABELS "python" TIMEOUT 240)
+# Evaluation-only runs: shield_off = true and [[evals]] entries, their errors, run/status/list/check and Slurm's
+# second array (label python). No SUMO needed.
+add_test(NAME sweep_evals COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_evals.py)
+set_tests_properties(sweep_evals PROPERTIES LABELS "python" TIMEOUT 120 ENVIRONMENT "LC_BUILD_DIR=${CMAKE_BINARY_DIR}")

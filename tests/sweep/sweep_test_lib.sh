@@ -54,8 +54,13 @@ check_progress_once() {
 check_collected() {
   local out="$1/collected"
   [ -f "$out/eval.csv" ] && [ -f "$out/summary.csv" ] && [ -f "$out/summary.md" ] || fail "collect wrote no tables in $out"
-  [ "$(head -1 "$out/eval.csv")" = "controller,seed,density,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes" ] \
-    || fail "eval.csv header: $(head -1 "$out/eval.csv")"
+  # the safety columns follow when the agent's evaluation writes them (sweep/README.md, collect)
+  local base="controller,seed,density,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes"
+  local safety=",avg_cost,avg_constraint_cost,cost_limit,shield_capped_frac,shield_cut_mean_mps2,lane_changes_refused,lane_changes_masked"
+  case "$(head -1 "$out/eval.csv")" in
+    "$base"|"$base$safety") ;;
+    *) fail "eval.csv header: $(head -1 "$out/eval.csv")" ;;
+  esac
   local rows
   rows="$(tail -n +2 "$out/eval.csv" | cut -d, -f1,2,3 | tr '\n' ' ')"
   [ "$rows" = "pasac,1,15 pasac,2,15 pasac_pidlag,1,15 pasac_pidlag,2,15 sumo,,15 " ] || fail "eval.csv rows: $rows"

@@ -160,8 +160,9 @@ class CollectTablesTest(TempDirTest):
         source = read_rows(os.path.join(self.sweep, "runs", "b_pidlag_s10", "eval", "eval.csv"))
         got = {r[2]: r[3:] for r in rows[1:] if r[0] == "b_pidlag" and r[1] == "10"}
         self.assertEqual(got, {r[0]: r[2:] for r in source[1:]})
-        self.assertEqual([os.path.basename(p) for p in written],
-                         ["eval.csv", "summary.csv", "summary.md", "training_curves.png"])
+        self.assertEqual([os.path.relpath(p, os.path.join(self.tmp, "out")) for p in written],
+                         ["eval.csv", "summary.csv", "summary.md", "lagrangian.csv", "training_curves.png",
+                          os.path.join("curves", "lagrangian.png")])
 
     def test_summary_means_totals_and_intervals(self):
         self.standard_sweep()
@@ -315,7 +316,9 @@ class BadInputTest(TempDirTest):
     def test_bad_eval_csv_is_named(self):
         run_dir = write_run(self.sweep, "x_s1", "x", 1, {15: metric_values(random.Random(1))})
         path = os.path.join(run_dir, "eval", "eval.csv")
-        cases = [("density,controller,episodes\n15,x,400\n", "header must be"),
+        cases = [("density,controller,episodes\n15,x,400\n", "header must hold"),
+                 (EVAL_HEADER + ",avg_cost\n15,x,400,0.1,0.01,0.1,14,1,100,high\n", "column 'avg_cost': not a number"),
+                 (EVAL_HEADER + ",avg_cost\n15,x,400,0.1,0.01,0.1,14,1,100\n", "9 cells, expected 10"),
                  (EVAL_HEADER + "\n15,x,400,0.1,0.01,0.1,abc,1,100\n", "column 'avg_speed': not a number: 'abc'"),
                  (EVAL_HEADER + "\n15,x,0,0.1,0.01,0.1,14,1,100\n", "'episodes' must be positive"),
                  (EVAL_HEADER + "\n15,x,400,0.1,1.5,0.1,14,1,100\n", "'collision_rate' must be in [0, 1]"),
@@ -355,7 +358,7 @@ class WithoutMatplotlibTest(TempDirTest):
         done = subprocess.run([sys.executable, "-c", code, os.path.join(ROOT, "sweep"), self.sweep, "--out", out],
                               capture_output=True, text=True, timeout=120)
         self.assertEqual(done.returncode, 0, done.stderr)
-        self.assertEqual(sorted(os.listdir(out)), ["eval.csv", "summary.csv", "summary.md"])
+        self.assertEqual(sorted(os.listdir(out)), ["eval.csv", "lagrangian.csv", "summary.csv", "summary.md"])
         self.assertIn("training curves not drawn: import of matplotlib halted",
                       read_text(os.path.join(out, "summary.md")))
         quiet_collect(self.sweep, os.path.join(self.tmp, "with"))

@@ -193,6 +193,21 @@ class ConfigDriftTest(SweepDirTest):
         self.assertIn("agent.lane_change_head_loss: 'forward_kl' now, absent (trained before the key existed)",
                       str(e.exception))
 
+    def test_a_value_an_older_agent_wrote_counts_as_what_the_agent_reads_it_as(self):
+        sweep = self.sweep(self.entry("rec"))
+        run = self.trained(sweep, "rec_s1")
+        path = os.path.join(run_state.run_dir(sweep, run), "train", "config.toml")
+        with open(path) as f:
+            text = f.read()
+        if 'longitudinal_shield = "policy"' not in text:
+            self.skipTest("this agent has no eval.longitudinal_shield modes")
+        self.write(path, text.replace('longitudinal_shield = "policy"', "longitudinal_shield = false"))
+        self.assertTrue(run_state.check_definition(sweep, run))  # false: "policy" to the agent now
+        self.write(path, text.replace('longitudinal_shield = "policy"', "longitudinal_shield = true"))
+        with self.assertRaises(RuntimeError) as e:
+            run_state.check_definition(sweep, run)
+        self.assertIn("eval.longitudinal_shield: 'policy' now, 'on' in the run", str(e.exception))
+
     def test_another_seed_in_the_run_is_refused(self):
         sweep = self.sweep(self.entry("rec"))
         self.trained(sweep, "rec_s1", extra_sets=("train.seed=7",))
