@@ -19,3 +19,9 @@ set_tests_properties(plots_seed_stats PROPERTIES LABELS "python" TIMEOUT 60)
 # plots/safety_aims.py and plots/safety_stats.py: each aim across its boundary, pairs by seed (label python).
 add_test(NAME plots_safety_stats COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_safety_stats.py)
 set_tests_properties(plots_safety_stats PROPERTIES LABELS "python" TIMEOUT 60)
+# plots/readme_results.py: README.md's results block is the table it prints from results/seeds/summary.csv (label python).
+add_test(NAME plots_readme_results COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_readme_results.py)
+set_tests_properties(plots_readme_results PROPERTIES LABELS "python" TIMEOUT 60)
+# configs/readme_table.py: configs/README.md's key tables are what the built `agent print-config` documents (label python).
+add_test(NAME plots_configs_readme COMMAND ${LC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_configs_readme.py)
+set_tests_properties(plots_configs_readme PROPERTIES LABELS "python" TIMEOUT 60 ENVIRONMENT "LC_AGENT=$<TARGET_FILE:agent>")
