@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <poll.h>
 
@@ -21,13 +22,31 @@ namespace lc {
 namespace asio = boost::asio;
 using asio::ip::tcp;
 
+namespace {
+
+// How long a call waits for its reply and which setting said so (for the error message).
+struct ReplyTimeout {
+  double seconds = 0.0;  // longest wait, s (0: forever)
+  std::string source;    // the setting it came from ("" for a per-call timeout)
+};
+
+ReplyTimeout checked_timeout(double timeout_s, std::string source) {
+  if (!std::isfinite(timeout_s) || timeout_s < 0)
+    throw std::invalid_argument("reply timeout must be a finite number >= 0 s" +
+                                (source.empty() ? std::string() : " (" + source + ")"));
+  return ReplyTimeout{timeout_s, std::move(source)};
+}
+
+}  // namespace
+
 struct EnvClient::Impl {
   asio::io_context io;        // owns the socket's reactor
   tcp::socket socket{io};     // connection to the bridge
   std::string address;        // "host:port"
   std::string out_frame;      // reused buffer of the outgoing frame (header + payload)
   std::string in_payload;     // reused buffer of the incoming payload
-  double reply_timeout_s = 0; // longest wait for a reply, s (0: forever)
+  ReplyTimeout reply_timeout{0.0, "reply_timeout_s"};  // every request but reset (0 s: forever)
+  std::optional<ReplyTimeout> reset_timeout;           // resets (none: reply_timeout)
 
   [[noreturn]] void connection_lost(const std::string& what) {
     boost::system::error_code ignored;
@@ -47,18 +66,20 @@ struct EnvClient::Impl {
     if (ec) connection_lost("sending a request failed: " + ec.message());
   }
 
-  // Reads exactly n bytes into data before the deadline (reply_timeout_s after the reply was awaited).
-  void read_exact(void* data, std::size_t n, std::chrono::steady_clock::time_point deadline, const char* what) {
+  // Reads exactly n bytes into data before the deadline (timeout.seconds after the reply was awaited).
+  void read_exact(void* data, std::size_t n, std::chrono::steady_clock::time_point deadline, const char* what,
+                  const ReplyTimeout& timeout, const char* request_type) {
     auto* p = static_cast<char*>(data);
     std::size_t got = 0;
     while (got < n) {
-      if (reply_timeout_s > 0) {
+      if (timeout.seconds > 0) {
         const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
         pollfd pfd{socket.native_handle(), POLLIN, 0};
         const int ready = left.count() > 0 ? ::poll(&pfd, 1, static_cast<int>(left.count())) : 0;
         if (ready == 0) {
-          char msg[96];
-          std::snprintf(msg, sizeof(msg), "no reply within %g s (reply_timeout_s)", reply_timeout_s);
+          char msg[160];
+          std::snprintf(msg, sizeof(msg), "no reply to the %s request within %g s%s%s%s", request_type, timeout.seconds,
+                        timeout.source.empty() ? "" : " (", timeout.source.c_str(), timeout.source.empty() ? "" : ")");
           connection_lost(msg);
         }
         if (ready < 0 && errno != EINTR) connection_lost(std::string("waiting for a reply failed: ") + std::strerror(errno));
@@ -74,18 +95,21 @@ struct EnvClient::Impl {
     }
   }
 
-  // Reads one reply frame into in_payload.
-  void receive_payload() {
+  // Reads one reply frame into in_payload, waiting up to timeout for it.
+  void receive_payload(const ReplyTimeout& timeout, const char* request_type) {
     const auto deadline = std::chrono::steady_clock::now() +
-                          std::chrono::milliseconds(static_cast<long long>(std::ceil(reply_timeout_s * 1000.0)));
+                          std::chrono::milliseconds(static_cast<long long>(std::ceil(timeout.seconds * 1000.0)));
     std::uint8_t header[kFrameHeaderBytes];
-    read_exact(header, sizeof header, deadline, "header");
+    read_exact(header, sizeof header, deadline, "header", timeout, request_type);
     const std::uint32_t n = decode_frame_header(header);
     if (const auto err = frame_length_error(n))
       connection_lost("reply frame has invalid length " + std::to_string(n) + " (" + *err + ")");
     in_payload.resize(n);
-    read_exact(in_payload.data(), n, deadline, "payload");
+    read_exact(in_payload.data(), n, deadline, "payload", timeout, request_type);
   }
+
+  // The timeout of a reset's reply.
+  const ReplyTimeout& reset_reply_timeout() const { return reset_timeout ? *reset_timeout : reply_timeout; }
 
   // Parses in_payload; throws on an error reply.
   nlohmann::json parse_reply() {
@@ -106,17 +130,17 @@ struct EnvClient::Impl {
     return reply;
   }
 
-  nlohmann::json request(const nlohmann::json& req) {
+  nlohmann::json request(const nlohmann::json& req, const char* request_type) {
     out_frame.assign(kFrameHeaderBytes, '\0');
     out_frame += dump_json(req);
     send_prepared();
-    receive_payload();
+    receive_payload(reply_timeout, request_type);
     return parse_reply();
   }
 
   // Reads a reset/step reply: one pass when it is an ok reply, the tree decoder (precise errors) if not.
-  StepResult receive_step_result() {
-    receive_payload();
+  StepResult receive_step_result(const ReplyTimeout& timeout, const char* request_type) {
+    receive_payload(timeout, request_type);
     StepResult result;
     if (try_read_step_reply(in_payload, result)) return result;
     return step_result_from_json(parse_reply());
@@ -145,14 +169,14 @@ void EnvClient::connect(const std::string& host, int port) {
 }
 
 EnvSpec EnvClient::hello(const std::string& client_name) {
-  const auto reply = impl_->request(hello_request(client_name));
+  const auto reply = impl_->request(hello_request(client_name), "hello");
   const auto spec = reply.find("spec");
   if (spec == reply.end()) throw EnvError("bad_reply", "hello reply has no 'spec'");
   return env_spec_from_json(*spec);
 }
 
 EnvSpec EnvClient::spec() {
-  const auto reply = impl_->request(nlohmann::json{{"type", "spec"}});
+  const auto reply = impl_->request(nlohmann::json{{"type", "spec"}}, "spec");
   const auto spec = reply.find("spec");
   if (spec == reply.end()) throw EnvError("bad_reply", "spec reply has no 'spec'");
   return env_spec_from_json(*spec);
@@ -162,20 +186,36 @@ StepResult EnvClient::reset(const ResetParams& params) {
   impl_->out_frame.assign(kFrameHeaderBytes, '\0');
   impl_->out_frame += dump_json(reset_request(params));
   impl_->send_prepared();
-  return impl_->receive_step_result();
+  return impl_->receive_step_result(impl_->reset_reply_timeout(), "reset");
+}
+
+StepResult EnvClient::reset(const ResetParams& params, double timeout_s) {
+  const ReplyTimeout timeout = checked_timeout(timeout_s, "");
+  impl_->out_frame.assign(kFrameHeaderBytes, '\0');
+  impl_->out_frame += dump_json(reset_request(params));
+  impl_->send_prepared();
+  return impl_->receive_step_result(timeout, "reset");
 }
 
 StepResult EnvClient::step(const Action& action) {
   impl_->out_frame.assign(kFrameHeaderBytes, '\0');
   write_step_request(impl_->out_frame, action);
   impl_->send_prepared();
-  return impl_->receive_step_result();
+  return impl_->receive_step_result(impl_->reply_timeout, "step");
+}
+
+StepResult EnvClient::step(const Action& action, double timeout_s) {
+  const ReplyTimeout timeout = checked_timeout(timeout_s, "");
+  impl_->out_frame.assign(kFrameHeaderBytes, '\0');
+  write_step_request(impl_->out_frame, action);
+  impl_->send_prepared();
+  return impl_->receive_step_result(timeout, "step");
 }
 
 void EnvClient::close() {
   if (!impl_ || !impl_->socket.is_open()) return;
   try {
-    impl_->request(nlohmann::json{{"type", "close"}});
+    impl_->request(nlohmann::json{{"type", "close"}}, "close");
   } catch (const std::exception&) {
     // closing anyway
   }
@@ -191,10 +231,12 @@ void EnvClient::disconnect() {
   impl_->socket.close(ignored);
 }
 
-void EnvClient::set_reply_timeout_s(double timeout_s) {
-  if (!std::isfinite(timeout_s) || timeout_s < 0)
-    throw std::invalid_argument("reply timeout must be a finite number >= 0 s");
-  impl_->reply_timeout_s = timeout_s;
+void EnvClient::set_reply_timeout_s(double timeout_s, const std::string& source) {
+  impl_->reply_timeout = checked_timeout(timeout_s, source);
+}
+
+void EnvClient::set_reset_timeout_s(double timeout_s, const std::string& source) {
+  impl_->reset_timeout = checked_timeout(timeout_s, source);
 }
 
 bool EnvClient::connected() const { return impl_->socket.is_open(); }

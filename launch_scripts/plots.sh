@@ -8,6 +8,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 py=/usr/bin/python3
+export PYTHONPATH="$root${PYTHONPATH:+:$PYTHONPATH}"  # where python finds the plots package (plots/)
 eval_dir=""
 out=""
 runs=()
@@ -23,18 +24,18 @@ while [ $# -gt 0 ]; do
 done
 if [ ${#runs[@]} -gt 0 ]; then
   out="${out:-$root/runs/plots}"
-  "$py" "$root/plots/plot_training.py" "${runs[@]}" --out "$out/training_curves.png"
+  "$py" -m plots.plot_training "${runs[@]}" --out "$out/training_curves.png"
 fi
 if [ -n "$eval_dir" ]; then
   out="${out:-$eval_dir/plots}"
   shopt -s nullglob
   for trace in "$eval_dir"/traces/*.csv; do
     name="$(basename "$trace" .csv)"
-    "$py" "$root/plots/plot_episode.py" --trace "$trace" --title "$name: first evaluation episode" \
+    "$py" -m plots.plot_episode --trace "$trace" --title "$name: first evaluation episode" \
       --out "$out/${name}_first.png"
     for pick in lane_change collision; do
       status=0
-      "$py" "$root/plots/plot_episode.py" --trace "$trace" --pick "$pick" \
+      "$py" -m plots.plot_episode --trace "$trace" --pick "$pick" \
         --title "$name: first evaluation episode with a ${pick/_/ }" --out "$out/${name}_${pick}.png" || status=$?
       [ "$status" -eq 0 ] || [ "$status" -eq 3 ] || exit "$status"
     done

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The main job for now: builds if needed, starts SUMO and traci_bridge, runs a rollout, stops both.
+# Looks at the environment: builds if needed, starts SUMO and traci_bridge (supervised, as train.sh does: a
+# process that dies or hangs is restarted on its port), runs a rollout, stops everything.
 # Usage:
 #   launch_scripts/rollout.sh [--gui] [--gui-delay 100] [--sublane] [--sumo-port 8813] [--bridge-port 9100]
 #                             [rollout args...] [-- sumo args...]
@@ -7,7 +8,8 @@
 # SUMO args hold for every episode (SUMO's command line and the bridge's load on every reset).
 # rollout defaults: --episodes 3 --controller random --density 15 --out runs/rollout/steps.csv
 # (any rollout option given overrides its default; see build/bin/rollout --help).
-# Logs: the --out file's directory gets sumo.log and bridge.log.
+# Logs: the --out file's directory gets sumo.log, bridge.log and supervisor.log (launch_scripts/stack.sh;
+# LC_SUPERVISE=0 starts the two without supervisors).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 source "$(dirname "${BASH_SOURCE[0]}")/stack.sh"
@@ -28,7 +30,7 @@ while [ $# -gt 0 ]; do
     --bridge-port) bridge_port="$2"; shift ;;
     --out) out="$2"; shift ;;
     --) shift; sumo_args=("$@"); break ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     *) rollout_args+=("$1") ;;
   esac
   shift
@@ -42,25 +44,8 @@ has_option --density || rollout_args+=(--density 15)
 lc_ensure_built
 bin="$(lc_build_dir)/bin"
 logs="$(dirname "$out")"
-mkdir -p "$logs"
-lc_require_free_port "$sumo_port" "SUMO's TraCI server"
-lc_require_free_port "$bridge_port" "the bridge"
-
-[ "$gui" = 0 ] || lc_require_display
-lc_sumo_setup "$gui" sumo_args
-sumo_binary="$lc_sumo_binary"
-bridge_args=("${lc_bridge_load_args[@]}" "${bridge_args[@]}")
-lc_start "$logs/sumo.log" "$sumo_binary" -c "$lc_root/sumo_net/lane_change.sumocfg" --remote-port "$sumo_port" \
-  "${lc_sumo_gui_args[@]}" "${sumo_args[@]}"
-sumo_pid=$lc_last_pid
-lc_wait_listening "$sumo_port" "$sumo_pid" 30 "$sumo_binary" "$logs/sumo.log"
-lc_log "$sumo_binary (pid $sumo_pid) listening on TraCI port $sumo_port (log $logs/sumo.log)"
-
-lc_start "$logs/bridge.log" "$bin/traci_bridge" --sumo-port "$sumo_port" --port "$bridge_port" \
-  --work-dir "$logs/bridge_work" "${bridge_args[@]}"
-bridge_pid=$lc_last_pid
-lc_wait_listening "$bridge_port" "$bridge_pid" 60 traci_bridge "$logs/bridge.log"
-lc_log "traci_bridge (pid $bridge_pid) serving on port $bridge_port (log $logs/bridge.log)"
+lc_start_stack "$logs" "$gui" bridge_args sumo_args "$sumo_port" "$bridge_port"
+bridge_port="$lc_stack_bridge_port"
 
 lc_log "rollout ${rollout_args[*]} --out $out"
 status=0
@@ -72,4 +57,4 @@ if [ "$status" -ne 0 ]; then
   tail -n 5 "$logs/bridge.log" >&2 || true
   exit "$status"
 fi
-lc_log "done: per-step CSV $out; stopping traci_bridge (port $bridge_port) and $sumo_binary (port $sumo_port)"
+lc_log "done: per-step CSV $out; stopping traci_bridge (port $bridge_port) and SUMO (port $sumo_port)"

@@ -2,7 +2,9 @@
 # Starts traci_bridge against a running SUMO and waits for it to end; Ctrl-C stops it. Usage:
 #   launch_scripts/start_bridge.sh [--sumo-port 8813] [--port 9100] [--log FILE] [--supervise] [traci_bridge args...]
 # (e.g. --sublane, --bind 0.0.0.0, --log-level debug, --sumo-log FILE; see build/bin/traci_bridge --help)
-#   --supervise  run it under launch_scripts/supervise.sh: restarted on the same port if it dies
+#   --supervise  run it under launch_scripts/supervise.sh: restarted on the same port if it dies, or if it hangs
+#                (its heartbeat file, beside --log or in $TMPDIR, stops; give start_sumo.sh --bridge-heartbeat
+#                that file for SUMO's hangs)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
@@ -17,7 +19,7 @@ while [ $# -gt 0 ]; do
     --port) lc_require_value "$@"; port="$2"; shift ;;
     --log) lc_require_value "$@"; log="$2"; shift ;;
     --supervise) supervise=1 ;;
-    -h|--help) sed -n '2,5p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,7p' "$0"; exit 0 ;;
     *) bridge_args+=("$1") ;;
   esac
   shift
@@ -38,6 +40,10 @@ cmd=("$bin" --sumo-port "$sumo_port" --port "$port" "${bridge_args[@]}")
 if [ "$supervise" = 1 ]; then
   sup=("$lc_root/launch_scripts/supervise.sh" --name traci_bridge --port "$port")
   if [ -n "$log" ]; then sup+=(--log "$log" --supervisor-log "$(dirname "$log")/supervisor.log"); fi
+  if [ -n "$log" ]; then heartbeat="$(dirname "$log")/bridge.heartbeat"; else heartbeat="${TMPDIR:-/tmp}/traci_bridge_$port.heartbeat"; fi
+  sup+=(--heartbeat-file "$heartbeat")
+  cmd+=(--heartbeat-file "$heartbeat")
+  lc_log "the bridge's heartbeat: $heartbeat (start_sumo.sh --supervise --bridge-heartbeat $heartbeat restarts a hung SUMO)"
   lc_start "" "${sup[@]}" -- "${cmd[@]}"
 else
   lc_start "$log" "${cmd[@]}"

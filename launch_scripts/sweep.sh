@@ -13,5 +13,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export SUMO_HOME="${SUMO_HOME:-/usr/share/sumo}"
-# Debian's Python 3.11 (tomllib, matplotlib); LC_PYTHON picks another one, e.g. on a cluster.
-exec "${LC_PYTHON:-/usr/bin/python3}" "$root/sweep/sweep.py" "$@"
+# The sweep package (sweep/) under Debian's Python 3.11 (tomllib, matplotlib); LC_PYTHON picks another one, e.g. on
+# a cluster. The repository root on PYTHONPATH is where it finds the package, and so do the tasks it starts.
+export PYTHONPATH="$root${PYTHONPATH:+:$PYTHONPATH}"
+exec "${LC_PYTHON:-/usr/bin/python3}" -m sweep.sweep "$@"

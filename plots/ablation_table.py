@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """The ablations of a sweep against their reference, seed by seed: what each left-out change costs or buys.
 
 Reads SEEDS_DIR/eval.csv (one row per controller, seed and density, as `sweep.sh collect` writes it). An
@@ -17,7 +16,7 @@ soon forgets its seed, so one seed's difference is to be read against that sprea
 A seed of the ablation that the reference has not (yet) got is left out of the comparison and named.
 
 Usage:
-  /usr/bin/python3 plots/ablation_table.py results/seeds [--reference recommended]
+  /usr/bin/python3 -m plots.ablation_table results/seeds [--reference recommended]
       [--ablations recommended_no_lag,recommended_cap01] [--out results/seeds/ablations.md]
 By default the ablations are the controllers named <reference>_no_<change>. Prints the markdown (and writes
 it to --out); exits 2 on bad input.
@@ -26,7 +25,7 @@ import argparse
 import os
 import sys
 
-from table_io import TableError, collisions, density_key, emit, number, read_rows
+from plots.table_io import TableError, collisions, density_key, emit, number, read_rows
 
 METRICS = (("avg_reward", "avg reward", 3), ("avg_speed", "avg speed (m/s)", 2), ("avg_jerk", "avg jerk (m/s^3)", 3))
 
@@ -130,7 +129,7 @@ def ablation_table(seeds_dir, reference, ablations=None):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python3 -m plots.ablation_table", description=__doc__.split("\n\n")[0])
     p.add_argument("seeds_dir", help="the collected tables' folder (eval.csv), e.g. results/seeds")
     p.add_argument("--reference", default="recommended", help="the configuration the ablations leave a change out of")
     p.add_argument("--ablations", help="comma-separated controllers to compare (default: <reference>_no_*)")

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """What policies answer on the recorded states where the ego closes on a leader: one row per policy.
 
 Each input is a table that `agent probe --all-episodes --policy P --trace T --out PROBE_CSV` writes: policy P
@@ -11,13 +10,13 @@ replayed on every recorded state of trace T. The close-following states are thos
   decision states      the states where a lane change may be chosen (steps_to_decision 0, lane_change_allowed 1)
   p_change >= 0.5      the share of the decision states where the actor gives a lane change at least 0.5
 
-usage: /usr/bin/python3 plots/close_following.py LABEL=PROBE_CSV[,PROBE_CSV...] [LABEL=... ...]
+usage: /usr/bin/python3 -m plots.close_following LABEL=PROBE_CSV[,PROBE_CSV...] [LABEL=... ...]
 Prints a markdown table; exits 2 on bad input, naming the file, line and column.
 """
 import statistics
 import sys
 
-from table_io import TableError, number, read_rows
+from plots.table_io import TableError, number, read_rows
 
 GAP_MIN_M, GAP_MAX_M = 5.0, 25.0  # the leader's bumper gap that counts as close following, m
 BRAKE_MPS2 = -1.0                 # a command under this is braking

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """How a run's average reward is spread over its evaluation episodes: the typical episode and the tail.
 
 An evaluation's avg reward is the sum of all its episodes' returns over all their steps, so a few episodes with
@@ -7,7 +6,7 @@ prints, per run and density, from the run's eval/eval_episodes.csv (agent eval's
 the avg reward (as eval.csv), the median episode return, the number of episodes with a return below
 LOW_RETURN, the lowest three returns, and the avg reward with those three episodes left out.
 
-usage: /usr/bin/python3 plots/episode_returns.py RUN_DIR [RUN_DIR ...]
+usage: /usr/bin/python3 -m plots.episode_returns RUN_DIR [RUN_DIR ...]
   RUN_DIR: a folder with eval/eval_episodes.csv (a sweep's results/seeds/runs/<run_id>) or eval_episodes.csv
   (an `eval.sh --out` folder)
 """
@@ -15,7 +14,7 @@ import os
 import statistics
 import sys
 
-from table_io import TableError, number, read_rows
+from plots.table_io import TableError, number, read_rows
 
 LOW_RETURN = -100.0  # an episode return below this counts as a bad episode
 WORST_SHOWN = 3  # lowest returns listed and left out of the last column

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """The verdict of a pilot against reference policies, by conditions fixed before the pilot trained.
 
 Reads one folder that `launch_scripts/eval.sh` wrote with all the policies (`--policy REF=... --policy PILOT=...`,
@@ -23,7 +22,7 @@ Conditions (each named on the command line, all must hold for a pass):
   paper_speed  each pilot's average speed is at least the paper's at every density
 
 Usage:
-  /usr/bin/python3 plots/pilot_verdict.py EVAL_DIR --reference rec --pilot capcost1 \
+  /usr/bin/python3 -m plots.pilot_verdict EVAL_DIR --reference rec --pilot capcost1 \
       --conditions collisions,r_dis,cuts,mean_reward,jerk [--density 18] [--paper CSV] [--out verdict.md]
 Prints a markdown table (one row per condition with both values and PASS / FAIL, then the lane changes per
 density, reported without deciding) and the verdict line; exits 0 whatever the verdict, 2 on bad input.
@@ -32,7 +31,7 @@ import argparse
 import os
 import sys
 
-from table_io import TableError, number, read_rows
+from plots.table_io import TableError, number, read_rows
 
 CONDITIONS = ("collisions", "r_dis", "cuts", "mean_reward", "jerk", "paper_jerk", "paper_speed")
 JERK_MARGIN_MPS3 = 0.02  # the pilot's jerk may exceed the reference's by this much
@@ -167,7 +166,8 @@ def report(reference, pilot, rows, lane_changes):
 
 
 def main(argv):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(prog="python3 -m plots.pilot_verdict", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("eval_dir", help="a folder eval.sh wrote with both policies")
     parser.add_argument("--reference", required=True,
                         help="the reference policy's label in that evaluation (several: comma-separated, one per pilot)")

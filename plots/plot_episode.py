@@ -2,7 +2,7 @@
 """Single-episode plots (the paper's figures 3, 5, 7): ego speed, acceleration and gap to the leader over
 time, lane changes marked (dashed line) and a collision marked (red cross).
 
-usage: /usr/bin/python3 plots/plot_episode.py --trace results/traces/pasac_pidlag_d15.csv
+usage: /usr/bin/python3 -m plots.plot_episode --trace results/traces/pasac_pidlag_d15.csv
            [--episode N | --pick KIND] [--lane-change-window-s 5] --out results/episode_lane_change.png
 The trace CSV has one row per step with columns episode, sim_time_s, v_ego, a_ego, d_F0,
 lane_change_executed, collided (written by `agent eval` and by `rollout`).

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Response curves of policies from `agent probe --sweep` tables: the actor's acceleration and lane-change probability
 against one swept state entry, one line per value of a second one.
 
@@ -7,12 +6,12 @@ Each table is one policy probed on the same traced state (`agent probe --policy 
 actor commands (accel_actor_mps2, before any shield) on top, the probability it gives a lane change (p_change,
 before the mask) below.
 
-usage: /usr/bin/python3 plots/plot_probe.py --x d_F0 [--group d_R1] --out FIG.png LABEL=PROBE_CSV [LABEL=PROBE_CSV ...]
+usage: /usr/bin/python3 -m plots.plot_probe --x d_F0 [--group d_R1] --out FIG.png LABEL=PROBE_CSV [LABEL=PROBE_CSV ...]
 """
 import argparse
 import sys
 
-from table_io import TableError, number, read_rows
+from plots.table_io import TableError, number, read_rows
 
 UNITS = {"v": "m/s", "d": "m", "a": "m/s^2"}  # by the first letter of a state entry's name
 
@@ -69,7 +68,7 @@ def plot(tables, x, group, out):
 
 
 def main(argv):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python3 -m plots.plot_probe", description=__doc__.splitlines()[0])
     parser.add_argument("--x", required=True, help="the swept state entry on the x axis, e.g. d_F0")
     parser.add_argument("--group", help="a second swept state entry: one line per value, e.g. d_R1")
     parser.add_argument("--out", required=True, help="figure to write (.png)")

@@ -2,7 +2,7 @@
 """Training curves (the paper's figure 2): episodic return, episodic cost, lambda and collision rate
 against environment steps, one line per run.
 
-usage: /usr/bin/python3 plots/plot_training.py --run LABEL=runs/NAME [--run LABEL=runs/NAME ...]
+usage: /usr/bin/python3 -m plots.plot_training --run LABEL=runs/NAME [--run LABEL=runs/NAME ...]
                                               --out results/training_curves.png [--smooth 20]
 Each run folder holds episodes.csv (one row per finished training episode) and progress.csv.
 """

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """The headline results table of README.md, from the multi-seed study's collected summary.
 
 Reads SUMMARY (results/seeds/summary.csv, as `sweep.sh collect` writes it: the mean over seeds of every metric with
@@ -8,7 +7,7 @@ three lines, the mean over seeds [its 95 % interval] (one seed: its value alone)
 seeds' episodes, then the paper's two rows.
 
 Usage:
-  /usr/bin/python3 plots/readme_results.py [--summary results/seeds/summary.csv] [--paper sweep/paper_results.csv]
+  /usr/bin/python3 -m plots.readme_results [--summary results/seeds/summary.csv] [--paper sweep/paper_results.csv]
       [--write README.md | --check README.md]
 Prints the table; --write instead replaces the lines between `<!-- results:begin -->` and `<!-- results:end -->` in the
 file with it; --check exits 1 when that block differs from it (what the test does with the committed README).
@@ -18,7 +17,7 @@ import argparse
 import os
 import sys
 
-from table_io import TableError, density_key, number, read_rows
+from plots.table_io import TableError, density_key, number, read_rows
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -165,7 +164,7 @@ def write_block(path, block):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python3 -m plots.readme_results", description=__doc__.split("\n\n")[0])
     ap.add_argument("--summary", default=SUMMARY, help="summary.csv of the study (default results/seeds/summary.csv)")
     ap.add_argument("--paper", default=PAPER_RESULTS, help="the paper's table (default sweep/paper_results.csv)")
     group = ap.add_mutually_exclusive_group()
@@ -181,7 +180,7 @@ def main(argv=None):
             if split_block(args.check)[1] != text:
                 sys.stdout.write(text)
                 print(f"readme_results: the block of {args.check} differs from the table above; "
-                      f"regenerate it with /usr/bin/python3 plots/readme_results.py --write {args.check}",
+                      f"regenerate it with /usr/bin/python3 -m plots.readme_results --write {args.check}",
                       file=sys.stderr)
                 return 1
             return 0

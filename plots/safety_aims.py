@@ -17,7 +17,7 @@ when it has the same seeds, at least min_seeds of them, at every density of the 
 """
 import dataclasses
 
-from seed_stats import iqm
+from plots.seed_stats import iqm
 
 HELD, NOT_HELD, UNMEASURABLE = "held", "did not hold", "not yet measurable"
 LEARNED = ("pasac", "pasac_penalty", "pasac_lag", "pasac_pidlag")  # trained without the longitudinal shield

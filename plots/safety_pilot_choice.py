@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Applies the learned-safety study's pilot rules (results/safety/README.md) to the pilots' training episodes.
 
-    /usr/bin/python3 plots/safety_pilot_choice.py results/safety/pilots/runs
+    /usr/bin/python3 -m plots.safety_pilot_choice results/safety/pilots/runs
 
 Step 1: d = half the mean episode cost of pilot_d_pasac's training episodes that end in (50,000, 100,000], pooled
 over its seeds, to two significant digits (0.1 when that mean is below 0.2). Step 2: the fixed penalty with the

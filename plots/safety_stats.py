@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """The safety study's statistics and its pre-registered aims, from its collected tables, as one markdown report.
 
 Reads STUDY_DIR/eval.csv (or STUDY_DIR/collected/eval.csv: one row per controller, seed and density, as
@@ -14,7 +13,7 @@ Reads STUDY_DIR/eval.csv (or STUDY_DIR/collected/eval.csv: one row per controlle
   and Holm's verdicts at family-wise --alpha.
 
 Usage:
-  /usr/bin/python3 plots/safety_stats.py results/safety [--out FILE] [--min-seeds 5] [--pairs a:b,c:d]
+  /usr/bin/python3 -m plots.safety_stats results/safety [--out FILE] [--min-seeds 5] [--pairs a:b,c:d]
       [--metrics avg_reward,collision_rate] [--alpha 0.05] [--paper sweep/paper_results.csv]
 Prints the report and writes it to --out (default: safety_stats.md beside eval.csv); exits 0 whatever the
 verdicts, 2 on bad input.
@@ -23,10 +22,9 @@ import argparse
 import os
 import sys
 
-import safety_aims
-import seed_stats
-from study_tables import Study, tables_dir
-from table_io import TableError, density_key, emit, number, read_rows
+from plots import safety_aims, seed_stats
+from plots.study_tables import Study, tables_dir
+from plots.table_io import TableError, density_key, emit, number, read_rows
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PAPER_RESULTS = os.path.join(os.path.dirname(HERE), "sweep", "paper_results.csv")  # the paper's table
@@ -205,7 +203,7 @@ def parse_pairs(text):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python3 -m plots.safety_stats", description=__doc__.split("\n\n")[0])
     p.add_argument("study_dir", help="the study's folder: eval.csv (and lagrangian.csv) here or in collected/")
     p.add_argument("--out", help="write the report here (default: safety_stats.md beside eval.csv)")
     p.add_argument("--min-seeds", type=int, default=5, help="seeds a method needs at every density for the aims (5)")

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """The study's aims for one controller, checked on the collected tables of a sweep.
 
 Reads SEEDS_DIR/eval.csv (one row per controller, seed and density, as `sweep.sh collect` writes it),
@@ -14,7 +13,7 @@ Each row gives both values, the margin, whether the controller's 95 % interval l
 (for the comparisons with another controller: whether the two intervals are apart) and PASS / FAIL by the means.
 
 Usage:
-  /usr/bin/python3 plots/study_aims.py results/seeds [--controller recommended] [--pasac pasac_recommended]
+  /usr/bin/python3 -m plots.study_aims results/seeds [--controller recommended] [--pasac pasac_recommended]
       [--driver sumo] [--paper paper_pasac_pidlag] [--out results/seeds/aims.md]
 Prints the markdown (and writes it to --out); exits 0 whatever the verdict, 2 on bad input.
 """
@@ -22,7 +21,7 @@ import argparse
 import os
 import sys
 
-from table_io import TableError, collisions, density_key, emit, number, read_rows
+from plots.table_io import TableError, collisions, density_key, emit, number, read_rows
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PAPER_RESULTS = os.path.join(os.path.dirname(HERE), "sweep", "paper_results.csv")  # the paper's table
@@ -138,7 +137,7 @@ def aims(seeds_dir, controller, pasac, driver, paper_controller, paper_path=PAPE
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python3 -m plots.study_aims", description=__doc__.split("\n\n")[0])
     p.add_argument("seeds_dir", help="the collected tables' folder (eval.csv, summary.csv), e.g. results/seeds")
     p.add_argument("--controller", default="recommended", help="the controller whose aims are checked")
     p.add_argument("--pasac", default="pasac_recommended", help="the PASAC controller its reward must beat")

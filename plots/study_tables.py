@@ -8,7 +8,7 @@
 import math
 import os
 
-from table_io import TableError, density_key, number, read_rows
+from plots.table_io import TableError, density_key, number, read_rows
 
 METRICS = ("avg_reward", "collision_rate", "avg_accel", "avg_speed", "avg_jerk", "lane_changes")
 SAFETY_METRICS = ("avg_cost", "avg_constraint_cost", "shield_capped_frac", "shield_cut_mean_mps2")

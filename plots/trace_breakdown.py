@@ -32,7 +32,7 @@ docs/design_choices.md, Evaluation) and prints a markdown breakdown per trace fi
   verdict (ego into its leader, or its follower into the ego; a lane change in the last 2 s or not).
 
 Usage:
-  /usr/bin/python3 plots/trace_breakdown.py EVAL_OUT_DIR_OR_TRACE_CSV [...] [--collisions] [--out report.md]
+  /usr/bin/python3 -m plots.trace_breakdown EVAL_OUT_DIR_OR_TRACE_CSV [...] [--collisions] [--out report.md]
                                             [--figure breakdown.png]
   EVAL_OUT_DIR   a folder written by agent eval / launch_scripts/eval.sh: every traces/*.csv in it is read
   --collisions   also describe every collided episode

@@ -12,7 +12,7 @@ import os
 import subprocess
 import tomllib
 
-from sweep_file import REPO_ROOT
+from sweep.sweep_file import REPO_ROOT
 
 
 def agent_binary():
@@ -52,14 +52,29 @@ def differences(expected, recorded, defaults):
     return found
 
 
+def key_aliases():
+    """{old "section.key": new "section.key"} of the keys the agent reads under an older name (`agent print-config
+    --aliases`); {} from an agent without them."""
+    try:
+        return dict(_print_config(["--aliases"]).get("aliases", {}))
+    except RuntimeError:
+        return {}
+
+
 def as_read_now(train_config_path, recorded):
-    """The run file's keys (flat) with the values the agent reads from it now; the file's own values where the
-    agent cannot read the file (a key it no longer knows: the comparison then names that key)."""
+    """The run file's keys (flat, a key that moved to another table under its name today) with the values the agent
+    reads from it now; the file's own values where the agent cannot read the file (a key it no longer knows: the
+    comparison then names that key)."""
     try:
         read = flatten(_print_config(["--config", train_config_path]))
     except RuntimeError:
         return recorded
-    return {key: read.get(key, value) for key, value in recorded.items()}
+    renamed = key_aliases()
+    now = {}
+    for key, value in recorded.items():
+        key = renamed.get(key, key)
+        now[key] = read.get(key, value)
+    return now
 
 
 def check(run, train_config_path):

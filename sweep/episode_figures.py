@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """The paper's single-episode figures from a sweep's evaluation traces, one set per controller label:
 
   <label>_lane_change.png                  an episode with a lane change (the paper's figure 3): the lowest seed,
@@ -9,18 +8,13 @@
 Each is the first such episode over the label's seeds (ascending), then densities (15 veh/km first, then
 ascending), then episodes. A run's traces (eval/traces/<label>_d<density>.csv) hold its first
 eval.trace_episodes episodes and every episode that ended in a collision; eval/eval_episodes.csv says which
-episodes collided, so only the traces that hold a collision are read for the collision figures.
-
-usage: /usr/bin/python3 sweep/episode_figures.py SWEEP_DIR --out DIR [--controllers a,b,c]
+episodes collided, so only the traces that hold a collision are read for the collision figures. collect draws
+them (draw_all) into its episodes/ folder.
 """
-import argparse
 import csv
 import os
-import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(os.path.dirname(HERE), "plots"))
-import plot_episode  # noqa: E402
+from plots import plot_episode
 
 TRAINING_DENSITY = "15"  # veh/km: searched first
 FIGURES = [("lane_change", "a lane change"),
@@ -122,7 +116,7 @@ def draw_all(runs, out_dir, controllers=None):
     on the figures left out). A figure drawn from one of the controller's runs that has no traces here (a
     clone: traces are not committed) is kept as it is, since drawing it again could pick another episode;
     those are the kept paths (a figure without its source: kept when any of the runs has no traces).
-    runs: collect.Run objects whose evaluation is done."""
+    runs: sweep.runs.Run objects whose evaluation is done."""
     by_label = {}
     for run in runs:
         by_label.setdefault(run.controller, []).append(run)
@@ -152,30 +146,3 @@ def draw_all(runs, out_dir, controllers=None):
                               source=f"{run.run_id} {density} veh/km episode {ep}")
             written.append(path)
     return written, kept, notes
-
-
-def main(argv=None):
-    """Command line: episode_figures.py SWEEP_DIR --out DIR [--controllers a,b]."""
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("sweep_dir", help="the sweep folder (holds runs/<run_id>/)")
-    p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--controllers", help="comma-separated labels (default: all)")
-    a = p.parse_args(argv)
-    sys.path.insert(0, HERE)
-    import collect
-    try:
-        _, runs, skipped = collect.gather(a.sweep_dir)
-    except collect.CollectError as e:
-        print(f"episode_figures: error: {e}", file=sys.stderr)
-        return 1
-    controllers = [c for c in a.controllers.split(",") if c] if a.controllers else None
-    written, _, notes = draw_all(collect.evaluated_runs(runs, skipped), a.out, controllers)
-    for path in written:
-        print(f"wrote {path}")
-    for n in notes:
-        print(n)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

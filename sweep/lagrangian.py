@@ -52,7 +52,7 @@ def cost_limit(train_dir):
 
 
 def by_controller(runs):
-    """{controller: {seed: [(step, lambda, Jc)]}} of the training runs (collect.Run, kind "policy") that
+    """{controller: {seed: [(step, lambda, Jc)]}} of the training runs (sweep.runs.Run, kind "policy") that
     log a lambda, in controller and seed order."""
     found = {}
     for run in sorted(runs, key=lambda r: (r.controller, r.seed or 0)):

@@ -12,9 +12,7 @@ import subprocess
 import sys
 import time
 
-import run_state
-
-HERE = os.path.dirname(os.path.abspath(__file__))
+from sweep import run_state, run_task
 
 
 def unfinished_runs(sweep):
@@ -75,8 +73,8 @@ def run_local(sweep, parallel):
                 break  # the rest waits for a training under way
             run = ready[0]
             queue.remove(run)
-            cmd = [sys.executable, os.path.join(HERE, "sweep.py"), "task", sweep.path, run.id]
-            proc = subprocess.Popen(cmd, start_new_session=True, stdin=subprocess.DEVNULL)
+            proc = subprocess.Popen(run_task.command(sys.executable, sweep.path, run.id), start_new_session=True,
+                                    stdin=subprocess.DEVNULL, env=run_task.environment(os.environ))
             running[proc.pid] = (proc, run, time.time())
             say(f"started {run.id} (log {os.path.join(run_state.run_dir(sweep, run), 'task.log')})")
         if stop["requested"]:

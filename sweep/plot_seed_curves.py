@@ -1,18 +1,15 @@
-#!/usr/bin/python3
 """Training curves of a sweep, one line per controller label: the mean over its seeds of episodic return,
 episodic cost, lambda and collision rate against environment steps, with a min-max band over the seeds.
 
-usage: /usr/bin/python3 sweep/plot_seed_curves.py SWEEP_DIR --out PNG [--controllers a,b,c] [--smooth 20]
-Each seed's curve is smoothed over episodes (plots/plot_training.py's moving average) and interpolated
-onto a grid of steps that every seed of the label covers. The return axis is symmetric-log: the early
-returns of tens of thousands below zero would flatten the late differences on a linear axis. The cost is
-the episode's TTC cost steps: episodes.csv's ttc_cost where it has that column (its cost is then the cost
-the method constrains), else its cost. Evaluation-only runs have no training to draw.
+collect draws them (plot_runs) into training_curves.png and curves/<label>.png. Each seed's curve is smoothed
+over episodes (plots/plot_training.py's moving average) and interpolated onto a grid of steps that every seed of
+the label covers. The return axis is symmetric-log: the early returns of tens of thousands below zero would
+flatten the late differences on a linear axis. The cost is the episode's TTC cost steps: episodes.csv's ttc_cost
+where it has that column (its cost is then the cost the method constrains), else its cost. Evaluation-only runs
+have no training to draw.
 """
-import argparse
 import math
 import os
-import sys
 
 import matplotlib
 
@@ -21,8 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import FuncFormatter, NullLocator  # noqa: E402
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "plots"))
-from plot_training import read_csv, smooth  # noqa: E402
+from plots.plot_training import read_csv, smooth  # noqa: E402
 
 GRID_POINTS = 300  # steps on each label's common grid
 # Symlog axes: (|value| below which the axis is linear, tick step there, share of the axis it gets).
@@ -154,7 +150,7 @@ def plot_groups(groups, out_png, title="Training, mean over seeds (band: min-max
 
 
 def plot_runs(runs, out_png, controllers=None, smooth_episodes=20, title=None):
-    """Plots the runs (collect.Run) grouped by label, only `controllers` if given (in that order), into
+    """Plots the runs (sweep.runs.Run) grouped by label, only `controllers` if given (in that order), into
     out_png (title: the figure's, default "Training, mean over seeds ..."). A label with finished runs is
     drawn from those alone (a run still training would cut the common grid short), one with none from its
     runs as far as they got; the legend counts both. Returns (labels plotted, [(run_id, reason)] of runs
@@ -188,35 +184,3 @@ def plot_runs(runs, out_png, controllers=None, smooth_episodes=20, title=None):
     if groups:
         plot_groups(groups, out_png, legends=legends, **({"title": title} if title else {}))
     return list(groups), missing
-
-
-def main(argv=None):
-    """Command line: plot_seed_curves.py SWEEP_DIR --out PNG [--controllers a,b] [--smooth N]."""
-    import collect
-
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("sweep_dir", help="the sweep folder (holds runs/<run_id>/)")
-    p.add_argument("--out", required=True, help="PNG file to write")
-    p.add_argument("--controllers", help="comma-separated labels to plot, in legend order (default: all)")
-    p.add_argument("--smooth", type=int, default=20, help="moving-average window, in episodes")
-    a = p.parse_args(argv)
-    if a.smooth < 1:
-        p.error(f"--smooth must be at least 1, got {a.smooth}")
-    try:
-        runs, _ = collect.read_runs(a.sweep_dir)
-        controllers = [c for c in a.controllers.split(",") if c] if a.controllers else None
-        plotted, missing = plot_runs(runs, a.out, controllers, a.smooth)
-    except (collect.CollectError, ValueError) as e:
-        print(f"plot_seed_curves: error: {e}", file=sys.stderr)
-        return 1
-    for run_id, reason in missing:
-        print(f"plot_seed_curves: {run_id}: {reason}", file=sys.stderr)
-    if not plotted:
-        print("plot_seed_curves: error: no run has a training curve", file=sys.stderr)
-        return 1
-    print(f"wrote {a.out} ({', '.join(plotted)})")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

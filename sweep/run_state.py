@@ -13,7 +13,7 @@ import socket
 import time
 import tomllib
 
-import config_check
+from sweep import config_check
 
 DONE = "done"
 STATES = ("queued", "training", "evaluating", "interrupted", "failed", DONE)

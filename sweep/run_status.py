@@ -1,8 +1,8 @@
 """`sweep.sh status`: one line per run: pending, running (step, SPS), done, interrupted or failed (why)."""
 import time
 
-import run_state
-from slurm_submit import job_name, slurm_tasks_in_queue
+from sweep import run_state
+from sweep.slurm_submit import job_name, slurm_tasks_in_queue
 
 
 def _progress_text(sweep, run):

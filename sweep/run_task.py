@@ -18,11 +18,23 @@ import subprocess
 import sys
 import time
 
-import run_state
-from sweep_file import REPO_ROOT
+from sweep import run_state
+from sweep.sweep_file import REPO_ROOT
 
 EXIT_INTERRUPTED = 130
 EXIT_BUSY = 75  # another task holds the run
+TASK_MODULE = "sweep.sweep"  # a task is `python3 -m sweep.sweep task SWEEP_FILE RUN_ID` (command())
+
+
+def command(python, sweep_path, run_id):
+    """The command line of the task of one run, under the interpreter `python` (run it with environment())."""
+    return [python, "-m", TASK_MODULE, "task", sweep_path, run_id]
+
+
+def environment(env):
+    """env with the repository root first on PYTHONPATH, where a task's interpreter finds this package."""
+    paths = [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p and p != REPO_ROOT]
+    return dict(env, PYTHONPATH=os.pathsep.join([REPO_ROOT] + paths))
 
 
 class Task:
@@ -213,7 +225,7 @@ class Task:
 
 
 def main(sweep, run_id):
-    """Entry point of `sweep.py task SWEEP_FILE RUN_ID`."""
+    """Entry point of `sweep.sh task SWEEP_FILE RUN_ID` (command())."""
     try:
         return Task(sweep, sweep.run(run_id)).execute()
     except RuntimeError as e:

@@ -14,10 +14,8 @@ import shutil
 import subprocess
 import time
 
-import run_state
-from sweep_file import REPO_ROOT
-
-HERE = os.path.dirname(os.path.abspath(__file__))
+from sweep import run_state, run_task
+from sweep.sweep_file import REPO_ROOT
 
 
 def slurm_tasks_in_queue(job_name):
@@ -76,10 +74,11 @@ def batch_script(sweep, runs_file, options, dependency=""):
         f"run_id=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" {q(runs_file)})",
         "export SUMO_HOME=\"${SUMO_HOME:-/usr/share/sumo}\"",
         f"export LC_BUILD_DIR=\"${{LC_BUILD_DIR:-{REPO_ROOT}/build}}\"",
+        f"export PYTHONPATH={q(REPO_ROOT)}\"${{PYTHONPATH:+:$PYTHONPATH}}\"  # where python finds the sweep package",
         "echo \"[slurm] task ${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID} (job ${SLURM_JOB_ID}) on $(hostname -s),"
         " restart ${SLURM_RESTART_COUNT:-0}: run $run_id\"",
         "requeue=0",
-        f"{q(options['python'])} {q(os.path.join(HERE, 'sweep.py'))} task {q(sweep.path)} \"$run_id\" &",
+        " ".join(map(q, run_task.command(options["python"], sweep.path, "")[:-1])) + ' "$run_id" &',  # its line's run
         "task=$!",
         "# USR1: the time limit is near. TERM: cancelled, requeued or preempted. The task checkpoints on both.",
         "trap 'requeue=1; kill -TERM $task 2>/dev/null' USR1",

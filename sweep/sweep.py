@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Sweeps: many trainings (configurations x seeds), each followed by its evaluation, and evaluations of policies
 without training (policy files, or a trained run's policy with its longitudinal shield off), on this machine or
 on a Slurm cluster, continued after any interruption with the same command; then one set of tables.
@@ -27,10 +26,7 @@ import os
 import signal
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-import run_state  # noqa: E402
-import sweep_file  # noqa: E402
+from sweep import run_state, sweep_file
 
 
 def parse_args(argv):
@@ -102,7 +98,7 @@ def list_checkpoints(sweep):
         if not os.path.isfile(path):
             print(f"sweep: {r.id} has no checkpoint yet: another machine trains it from step 0", file=sys.stderr)
             continue
-        import run_status
+        from sweep import run_status
         if run_status.describe(sweep, r, None)[0] == "running":  # the same check as `status`
             print(f"sweep: {r.id} is still training: stop the sweep first (SIGINT) for a checkpoint of its last step",
                   file=sys.stderr)
@@ -135,10 +131,10 @@ def main(argv=None):
         if args.command == "checkpoints":
             return list_checkpoints(sweep)
         if args.command == "status":
-            import run_status
+            from sweep import run_status
             return run_status.print_status(sweep)
         if args.command == "collect":
-            import collect
+            from sweep import collect
             out = args.out or os.path.join(sweep.out_dir, "collected")
             report_as = {r.id: r.controller for r in sweep.runs if r.controller != r.label}
             written = collect.collect(sweep.out_dir, out, policies_dir=args.policies, report_as=report_as,
@@ -147,15 +143,15 @@ def main(argv=None):
                 print(path)
             return 0
         if args.command == "task":
-            import run_task
+            from sweep import run_task
             return run_task.main(sweep, args.run_id)
         if args.local is not None:
             if args.local < 1:
                 print("sweep: --local N needs N >= 1", file=sys.stderr)
                 return 2
-            import local_runner
+            from sweep import local_runner
             return local_runner.run_local(sweep, args.local)
-        import slurm_submit
+        from sweep import slurm_submit
         defaults = sweep.slurm
         options = {
             "partition": args.partition if args.partition is not None else defaults["partition"],

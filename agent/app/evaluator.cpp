@@ -17,7 +17,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "bridge_link.hpp"
+#include "run/bridge_link.hpp"
 #include "env_client.hpp"
 #include "driving/driver.hpp"
 #include "driving/eval_shields.hpp"
@@ -26,7 +26,7 @@
 #include "eval_metrics.hpp"
 #include "policy.hpp"
 #include "step_csv.hpp"
-#include "stop_signal.hpp"
+#include "run/stop_signal.hpp"
 
 namespace lc::app {
 
@@ -148,9 +148,9 @@ class Evaluator {
                    policy.ego_lane_change_mode(), policy.driving().accel_lag_alpha);
       spdlog::info("{}: phase input {} (the policy's, from training)", c.label,
                    agent::phase_input_name(policy.heads().phase_input));
-      if (config_.agent.ego_lane_change_mode != 0 && config_.agent.ego_lane_change_mode != policy.ego_lane_change_mode())
+      if (config_.env.ego_lane_change_mode != 0 && config_.env.ego_lane_change_mode != policy.ego_lane_change_mode())
         spdlog::warn("{}: env.ego_lane_change_mode {} of the config is not used: a policy is evaluated with the mode "
-                     "it was trained with", c.label, config_.agent.ego_lane_change_mode);
+                     "it was trained with", c.label, config_.env.ego_lane_change_mode);
     }
   }
 

@@ -47,8 +47,8 @@ int main(int argc, char** argv) {
   const std::string run_dir = command == "train"     ? option_value(argc, argv, "--resume")
                               : command == "kernels" ? option_value(argc, argv, "--run")
                                                      : "";
-  if (!run_dir.empty()) lc::agent::keep_run_blas_core(run_dir);
-  lc::agent::reexec_with_preferred_blas_core(argv, command == "train" || command == "kernels");
+  if (!run_dir.empty()) lc::platform::keep_run_blas_core(run_dir);
+  lc::platform::reexec_with_preferred_blas_core(argv, command == "train" || command == "kernels");
   CLI::App app{"agent: PASAC / PASAC-PIDLag for safe lane changes, over traci_bridge"};
   app.require_subcommand(1);
 
@@ -87,7 +87,8 @@ int main(int argc, char** argv) {
   eval_cmd->add_flag("--sumo-driver", sumo_driver, "also evaluate SUMO's own driver (controller 'sumo')");
   eval_cmd->add_option("--bridge", eval_bridges, "bridge host:port (repeatable; episodes are shared out)");
   eval_cmd->add_option("--out", out_dir, "output folder (default results)");
-  eval_cmd->add_option("--config", eval_config_path, "TOML config ([eval] and [env] keys are used)");
+  eval_cmd->add_option("--config", eval_config_path,
+                       "TOML config ([eval], [env] and, for eval.longitudinal_shield = on, [shield] keys are used)");
   eval_cmd->add_option("--set", eval_sets, "override a key, e.g. --set eval.trace_episodes=5");
   eval_cmd->add_option("--episodes", episodes, "episodes per density and controller (default 400)");
   eval_cmd->add_option("--densities", densities, "densities, veh/km (default 10 15 18)")->delimiter(',');
@@ -160,9 +161,12 @@ int main(int argc, char** argv) {
   std::string print_algorithm = "pasac_pidlag";
   std::string print_config_path;           // a config file to resolve (default: none, the defaults)
   std::vector<std::string> print_sets;     // overrides applied after it, as `agent train --set`
+  bool print_aliases = false;              // print the old names of moved keys instead
   auto* print_algorithm_opt = print_cmd->add_option("--algorithm", print_algorithm, "pasac, pasac_pidlag, pasac_lag or pasac_penalty");
   print_cmd->add_option("--config", print_config_path, "TOML config file to resolve, as `agent train --config`");
   print_cmd->add_option("--set", print_sets, "override a key, as `agent train --set` (repeatable)");
+  print_cmd->add_flag("--aliases", print_aliases,
+                      "print the keys that moved to another table instead, as TOML: [aliases] \"old.key\" = \"new.key\"");
 
   // --- kernels ---
   auto* kernels_cmd = app.add_subcommand("kernels", "print which OpenBLAS kernels run, why, and how they were checked");
@@ -177,10 +181,16 @@ int main(int argc, char** argv) {
 
   try {
     if (*kernels_cmd) {
-      std::cout << lc::agent::blas_core_description() << "\n";
+      std::cout << lc::platform::blas_core_description() << "\n";
       return 0;
     }
     if (*print_cmd) {
+      if (print_aliases) {
+        std::cout << "# Keys that moved to another table: a config file or --set may give the old name, which reads as "
+                     "the new one; print-config writes the new one.\n[aliases]\n";
+        for (const auto& [old_key, new_key] : key_aliases()) std::cout << '"' << old_key << "\" = \"" << new_key << "\"\n";
+        return 0;
+      }
       if (print_config_path.empty() && print_sets.empty()) {
         std::cout << to_toml(default_config(print_algorithm));
         return 0;

@@ -26,8 +26,8 @@
 #include <spdlog/spdlog.h>
 
 #include "blas_kernel.hpp"
-#include "bridge_link.hpp"
-#include "checkpoint_writer.hpp"
+#include "run/bridge_link.hpp"
+#include "run/checkpoint_writer.hpp"
 #include "env_client.hpp"
 #include "json_codec.hpp"
 #include "driving/decision_phase.hpp"
@@ -35,7 +35,7 @@
 #include "driving/reset_params.hpp"
 #include "driving/training_cost.hpp"
 #include "pasac_agent.hpp"
-#include "stop_signal.hpp"
+#include "run/stop_signal.hpp"
 
 namespace lc::app {
 namespace {
@@ -119,7 +119,7 @@ class Trainer {
   Trainer(const TrainConfig& config, const TrainOptions& options)
       : config_(config),
         options_(options),
-        driver_({config.agent.lane_change_shield, config.agent.longitudinal_shield}, config.agent.accel_lag_alpha) {}
+        driver_({config.shield.lane_change, config.shield.longitudinal}, config.env.accel_lag_alpha) {}
 
   int run() {
     connect_bridges();
@@ -166,8 +166,8 @@ class Trainer {
     log_->info("run folder {} ({}, {} steps, seed {}, reward {} r_collision)", run_dir_.string(),
                agent::algorithm_name(config_.agent.algorithm), config_.train.total_steps, config_.train.seed,
                training_reward_includes_collision(config_) ? "with" : "without");
-    log_->info("{}", agent::blas_core_description());
-    agent::record_run_blas_core(run_dir_.string());  // the kernels a resume keeps (a run from before it: from now)
+    log_->info("{}", platform::blas_core_description());
+    platform::record_run_blas_core(run_dir_.string());  // the kernels a resume keeps (a run from before it: from now)
   }
 
   void connect_bridges() {
@@ -186,7 +186,7 @@ class Trainer {
     pc.seed = config_.train.seed;
     const auto low = state_low(spec_), high = state_high(spec_);
     agent_ = std::make_unique<agent::PasacAgent>(pc, std::vector<double>(low.begin(), low.end()),
-                                                 std::vector<double>(high.begin(), high.end()));
+                                                 std::vector<double>(high.begin(), high.end()), driving_settings(config_));
     if (options_.resume) {
       const fs::path ckpt = run_dir_ / kLatestCheckpoint;
       agent_->restore_checkpoint(ckpt.string());
@@ -353,18 +353,18 @@ class Trainer {
   }
 
   // Queues the transition for the learner and accounts the episode. A step the longitudinal shield capped
-  // stores the executed or the proposed acceleration (agent.longitudinal_shield_replay) and loses
-  // agent.longitudinal_shield_penalty per m/s^2 of the cut.
+  // stores the executed or the proposed acceleration (shield.longitudinal_replay) and loses
+  // shield.longitudinal_penalty per m/s^2 of the cut.
   void record_step(Worker& w, const DrivenAction& action, const StepResult& next) {
     PendingTransition t;
     t.state = w.obs.state;
     t.next_state = next.state;
     const double executed_mps2 = std::clamp(action.sent.accel_mps2, kAccelMinMps2, kAccelMaxMps2);
     const double proposed_mps2 = std::clamp(action.proposed.accel_mps2, kAccelMinMps2, kAccelMaxMps2);
-    t.accel_mps2 = config_.train.shield_replay == "proposed" ? proposed_mps2 : executed_mps2;
+    t.accel_mps2 = config_.shield.longitudinal_replay == ShieldReplay::kProposed ? proposed_mps2 : executed_mps2;
     t.lane_change = action.allowed ? action.sent.lane_change : 0;
     t.reward = training_reward_includes_collision(config_) ? next.reward : next.reward - next.terms.r_collision;
-    t.reward -= config_.train.shield_penalty * std::max(0.0, proposed_mps2 - executed_mps2);
+    t.reward -= config_.shield.longitudinal_penalty * std::max(0.0, proposed_mps2 - executed_mps2);
     t.cost = training_step_cost(cost_rules_, w.obs.state, next);
     t.terminated = next.terminated;
     t.allowed = action.allowed;

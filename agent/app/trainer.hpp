@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "run_files.hpp"
-#include "train_config.hpp"
+#include "run/run_files.hpp"
+#include "run/train_config.hpp"
 
 namespace lc::app {
 

@@ -5,12 +5,12 @@
 
 #include <spdlog/spdlog.h>
 
-#include "bridge_link.hpp"
+#include "run/bridge_link.hpp"
 #include "driving/driver.hpp"
 #include "driving/reset_params.hpp"
 #include "pasac_agent.hpp"
-#include "stop_signal.hpp"
-#include "train_config.hpp"
+#include "run/stop_signal.hpp"
+#include "run/train_config.hpp"
 #include "trainer.hpp"
 
 namespace lc::app {

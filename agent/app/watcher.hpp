@@ -9,7 +9,7 @@
 #include <string>
 
 #include "policy.hpp"
-#include "run_files.hpp"
+#include "run/run_files.hpp"
 
 namespace lc::app {
 

@@ -11,11 +11,9 @@ add_library(agent_core STATIC
   replay_buffer.cpp
   binary_io.cpp
   policy.cpp
-  critic_reading.cpp
   pasac_agent.cpp
   checkpoint.cpp
-  blas_kernel.cpp
-  blas_check.cpp
+  driving_settings.cpp
   nn/float_kernels.cpp)
 # sqrt without errno, so that Adam's loop vectorises (the loops there never take sqrt of a negative).
 set_source_files_properties(nn/float_kernels.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

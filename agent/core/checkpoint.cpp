@@ -21,7 +21,8 @@ std::vector<int> get_sizes(BinaryReader& r, const char* what) {
   return sizes;
 }
 
-void put_config(BinaryWriter& w, const PasacConfig& c) {
+// The config echo: the learner's config with, where the file format has always kept them, the driving settings.
+void put_config(BinaryWriter& w, const PasacConfig& c, const DrivingSettings& d) {
   w.put(static_cast<std::uint32_t>(c.algorithm));
   w.put(static_cast<std::int32_t>(c.state_dim));
   for (double x : {c.gamma, c.alpha, c.actor_lr, c.critic_lr, c.adam_beta1, c.adam_beta2, c.adam_eps}) w.put(x);
@@ -39,13 +40,13 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   w.put(static_cast<std::uint32_t>(c.pid.form));
   w.put(static_cast<std::int32_t>(c.jc_window_episodes));
   w.put(c.seed);
-  put_version2_fields(w, c.lane_change_shield, c.actor_sees_accel);
-  put_version3_fields(w, c.ego_lane_change_mode);
+  put_version2_fields(w, d.lane_change_shield, c.actor_sees_accel);
+  put_version3_fields(w, d.ego_lane_change_mode);
   w.put(c.pid.delta_p_ema_alpha);
   w.put(c.pid.delta_d_ema_alpha);
   w.put(static_cast<std::int32_t>(c.pid.d_delay_updates));
   put_phase_input(w, c.phase_input);
-  put_version5_fields(w, c.longitudinal_shield, c.accel_lag_alpha);
+  put_version5_fields(w, d.longitudinal_shield, d.accel_lag_alpha);
   w.put(static_cast<std::uint32_t>(c.lane_change_head_loss));
   w.put(c.action_smoothness_weight);
   w.put(c.pid.lambda_max);
@@ -53,8 +54,8 @@ void put_config(BinaryWriter& w, const PasacConfig& c) {
   w.put(c.penalty.lambda);
 }
 
-PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
-  PasacConfig c;
+// Reads the config echo put_config writes (fields a version lacks at their defaults) into c and d, and checks both.
+void get_config(BinaryReader& r, std::uint32_t version, PasacConfig& c, DrivingSettings& d) {
   const auto algorithm = r.get<std::uint32_t>("algorithm");
   if (algorithm > 3 || (version < 8 && algorithm > 1))
     throw CheckpointError("unknown algorithm code " + std::to_string(algorithm) + " in a version-" +
@@ -78,15 +79,15 @@ PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
   c.pid.form = static_cast<PidForm>(form);
   c.jc_window_episodes = r.get<std::int32_t>("jc_window_episodes");
   c.seed = r.get<std::uint64_t>("seed");
-  if (version >= 2) get_version2_fields(r, c.lane_change_shield, c.actor_sees_accel);
-  if (version >= 3) get_version3_fields(r, c.ego_lane_change_mode);
+  if (version >= 2) get_version2_fields(r, d.lane_change_shield, c.actor_sees_accel);
+  if (version >= 3) get_version3_fields(r, d.ego_lane_change_mode);
   if (version >= 4) {
     c.pid.delta_p_ema_alpha = r.get<double>("pid delta_p_ema_alpha");
     c.pid.delta_d_ema_alpha = r.get<double>("pid delta_d_ema_alpha");
     c.pid.d_delay_updates = r.get<std::int32_t>("pid d_delay_updates");
     c.phase_input = get_phase_input(r);
   }
-  if (version >= 5) get_version5_fields(r, c.longitudinal_shield, c.accel_lag_alpha);
+  if (version >= 5) get_version5_fields(r, d.longitudinal_shield, d.accel_lag_alpha);
   if (version >= 6) {
     const auto loss = r.get<std::uint32_t>("lane_change_head_loss");
     if (loss > 1) throw CheckpointError("unknown lane_change_head_loss code " + std::to_string(loss));
@@ -100,10 +101,10 @@ PasacConfig get_config(BinaryReader& r, std::uint32_t version) {
   }
   try {
     c.validate();
+    d.validate();
   } catch (const std::invalid_argument& e) {
     throw CheckpointError(std::string("stored config is invalid: ") + e.what());
   }
-  return c;
 }
 
 void put_net(BinaryWriter& w, const nn::Mlp<float>& net) {
@@ -147,13 +148,14 @@ void get_rng(BinaryReader& r, Rng& rng, const char* name) {
 
 // Reads the config and the scaling bounds at the start of a payload.
 struct Header {
-  PasacConfig config;
-  std::vector<double> low, high;
+  PasacConfig config;              // the learner's config
+  DrivingSettings driving;         // the shields, lane-change mode and lag it was trained with
+  std::vector<double> low, high;   // the scaling bounds, state_dim each
 };
 
 Header get_header(BinaryReader& r, std::uint32_t version) {
   Header h;
-  h.config = get_config(r, version);
+  get_config(r, version, h.config, h.driving);
   const auto n = r.get<std::uint32_t>("normalizer size");
   if (n != static_cast<std::uint32_t>(h.config.state_dim))
     throw CheckpointError("normalizer size " + std::to_string(n) + " does not match state_dim " + std::to_string(h.config.state_dim));
@@ -175,7 +177,7 @@ Header header_of(BinaryReader& r, const std::string& path, std::uint32_t version
 }  // namespace
 
 void PasacAgent::write_state(BinaryWriter& w, bool include_buffer) const {
-  put_config(w, config_);
+  put_config(w, config_, driving_);
   w.put(static_cast<std::uint32_t>(normalizer_.size()));
   w.put_array(normalizer_.low().data(), normalizer_.size());
   w.put_array(normalizer_.high().data(), normalizer_.size());
@@ -308,7 +310,7 @@ std::unique_ptr<PasacAgent> PasacAgent::load_checkpoint(const std::string& path)
   const std::string payload = read_container(path, kCheckpointMagic, 1, kCheckpointVersion, version);
   BinaryReader r(payload);
   const Header header = header_of(r, path, version);
-  auto agent = std::make_unique<PasacAgent>(header.config, header.low, header.high);
+  auto agent = std::make_unique<PasacAgent>(header.config, header.low, header.high, header.driving);
   agent->read_state_of(r, path, version);
   return agent;
 }
@@ -332,18 +334,20 @@ void PasacAgent::restore_checkpoint(const std::string& path) {
                           std::to_string(config_.buffer_capacity));
   if (c.jc_window_episodes != config_.jc_window_episodes)
     throw CheckpointError(path + ": jc_window_episodes does not match this agent's");
-  if (c.ego_lane_change_mode != config_.ego_lane_change_mode)
-    throw CheckpointError(path + ": ego_lane_change_mode " + std::to_string(c.ego_lane_change_mode) +
-                          " does not match this agent's " + std::to_string(config_.ego_lane_change_mode) +
+  const DrivingSettings& d = header.driving;
+  if (d.ego_lane_change_mode != driving_.ego_lane_change_mode)
+    throw CheckpointError(path + ": ego_lane_change_mode " + std::to_string(d.ego_lane_change_mode) +
+                          " does not match this agent's " + std::to_string(driving_.ego_lane_change_mode) +
                           " (env.ego_lane_change_mode of the run)");
-  if (c.accel_lag_alpha != config_.accel_lag_alpha)
-    throw CheckpointError(path + ": accel_lag_alpha " + std::to_string(c.accel_lag_alpha) + " does not match this agent's " +
-                          std::to_string(config_.accel_lag_alpha) + " (env.accel_lag_alpha of the run)");
-  if (c.longitudinal_shield.enabled != config_.longitudinal_shield.enabled ||
-      (c.longitudinal_shield.enabled && (c.longitudinal_shield.min_gap_m != config_.longitudinal_shield.min_gap_m ||
-                                         c.longitudinal_shield.brake_mps2 != config_.longitudinal_shield.brake_mps2)))
+  if (d.accel_lag_alpha != driving_.accel_lag_alpha)
+    throw CheckpointError(path + ": accel_lag_alpha " + std::to_string(d.accel_lag_alpha) + " does not match this agent's " +
+                          std::to_string(driving_.accel_lag_alpha) + " (env.accel_lag_alpha of the run)");
+  const LongitudinalShieldSettings& ls = d.longitudinal_shield;
+  if (ls.enabled != driving_.longitudinal_shield.enabled ||
+      (ls.enabled && (ls.min_gap_m != driving_.longitudinal_shield.min_gap_m ||
+                      ls.brake_mps2 != driving_.longitudinal_shield.brake_mps2)))
     throw CheckpointError(path + ": the longitudinal shield of the checkpoint does not match this agent's "
-                          "(agent.longitudinal_shield* of the run)");
+                          "(shield.longitudinal* of the run)");
   if (c.phase_input != config_.phase_input)
     throw CheckpointError(path + ": phase_input " + phase_input_name(c.phase_input) + " does not match this agent's " +
                           phase_input_name(config_.phase_input) + " (agent.phase_input of the run)");

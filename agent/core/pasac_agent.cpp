@@ -19,10 +19,17 @@ const PasacConfig& validated(const PasacConfig& config) {
   config.validate();
   return config;
 }
+
+const DrivingSettings& validated(const DrivingSettings& driving) {
+  driving.validate();
+  return driving;
+}
 }  // namespace
 
-PasacAgent::PasacAgent(const PasacConfig& config, std::vector<double> state_low, std::vector<double> state_high)
+PasacAgent::PasacAgent(const PasacConfig& config, std::vector<double> state_low, std::vector<double> state_high,
+                       const DrivingSettings& driving)
     : config_(validated(config)),
+      driving_(validated(driving)),
       normalizer_(std::move(state_low), std::move(state_high), config.normalize_observations),
       init_rng_(stream_seed(config.seed, kInitStream)),
       learner_(config, init_rng_),
@@ -110,7 +117,7 @@ double PasacAgent::jc() const {
 void PasacAgent::export_policy(const std::string& path) const { make_policy().save(path); }
 
 Policy PasacAgent::make_policy() const {
-  return Policy(learner_.actor, normalizer_, learner_.heads(), DrivingSettings::of(config_));
+  return Policy(learner_.actor, normalizer_, learner_.heads(), driving_);
 }
 
 void PasacAgent::copy_policy_to(Policy& policy) const { policy.set_actor_params(learner_.actor.params()); }

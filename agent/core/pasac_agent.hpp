@@ -45,9 +45,11 @@ class PasacAgent {
                                                           // Lag and Penalty settings and the Lag state;
                                                           // 1 to 7 still load
 
-  // A fresh agent; state_low/high (state_dim each) are the env spec's bounds used for scaling.
-  // Throws std::invalid_argument on a bad config or bounds.
-  PasacAgent(const PasacConfig& config, std::vector<double> state_low, std::vector<double> state_high);
+  // A fresh agent; state_low/high (state_dim each) are the env spec's bounds used for scaling; driving: the shields,
+  // lane-change mode and lag it is trained with, which its checkpoints echo and its exported policies keep.
+  // Throws std::invalid_argument on a bad config, bounds or driving settings.
+  PasacAgent(const PasacConfig& config, std::vector<double> state_low, std::vector<double> state_high,
+             const DrivingSettings& driving = {});
 
   // Action from the current actor for a raw state (stochastic unless deterministic), using the act RNG;
   // steps_to_decision (env steps to the next decision step, 0 on one) feeds the phase input if configured.
@@ -97,6 +99,8 @@ class PasacAgent {
 
   // Configuration.
   const PasacConfig& config() const { return config_; }
+  // The shields, lane-change mode and lag it is trained with (not read by the learner; kept with its files).
+  const DrivingSettings& driving() const { return driving_; }
   // Networks, gradients and optimisers.
   PasacLearner<float>& learner() { return learner_; }
   const PasacLearner<float>& learner() const { return learner_; }
@@ -127,6 +131,7 @@ class PasacAgent {
   void read_state_of(BinaryReader& r, const std::string& path, std::uint32_t version);
 
   PasacConfig config_;                 // settings
+  DrivingSettings driving_;            // what its policy drives with besides the actor
   ObsNormalizer normalizer_;           // raw -> scaled state
   Rng init_rng_;                       // network initialisation (used once)
   PasacLearner<float> learner_;        // networks and the gradient step

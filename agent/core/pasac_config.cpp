@@ -73,17 +73,6 @@ std::string lane_change_head_loss_name(LaneChangeHeadLoss loss) {
   return "unknown";
 }
 
-void validate_ego_lane_change_mode(int mode) {
-  if (mode < 0 || mode > kMaxEgoLaneChangeMode)
-    throw std::invalid_argument("ego_lane_change_mode " + std::to_string(mode) + " is outside [0, " +
-                                std::to_string(kMaxEgoLaneChangeMode) + "] (a SUMO lane-change mode)");
-}
-
-void validate_accel_lag_alpha(double alpha) {
-  if (!(std::isfinite(alpha) && alpha > 0.0 && alpha <= kNoAccelLag))
-    throw std::invalid_argument("accel_lag_alpha " + std::to_string(alpha) + " is outside (0, 1] (1: no lag)");
-}
-
 namespace {
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("invalid PasacConfig: " + what);
@@ -143,20 +132,6 @@ void PasacConfig::validate() const {
   require(finite(action_smoothness_weight) && action_smoothness_weight >= 0,
           "action_smoothness_weight must be a finite number >= 0");
   require(jc_window_episodes > 0, "jc_window_episodes must be > 0");
-  lane_change_shield.validate();
-  longitudinal_shield.validate();
-  validate_ego_lane_change_mode(ego_lane_change_mode);
-  validate_accel_lag_alpha(accel_lag_alpha);
-}
-
-void LongitudinalShieldSettings::validate() const {
-  require(finite(min_gap_m) && min_gap_m >= 0, "longitudinal_shield_gap_m must be finite and >= 0");
-  require(finite(brake_mps2) && brake_mps2 > 0, "longitudinal_shield_brake_mps2 must be finite and > 0");
-}
-
-void ShieldSettings::validate() const {
-  require(finite(min_gap_m) && min_gap_m >= 0, "shield_min_gap_m must be finite and >= 0");
-  require(finite(min_ttc_s) && min_ttc_s >= 0, "shield_min_ttc_s must be finite and >= 0");
 }
 
 std::vector<int> PasacConfig::actor_sizes() const {

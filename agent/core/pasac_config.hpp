@@ -65,12 +65,6 @@ LaneChangeHeadLoss parse_lane_change_head_loss(const std::string& name);
 // "reverse_kl" or "forward_kl".
 std::string lane_change_head_loss_name(LaneChangeHeadLoss loss);
 
-// Highest SUMO lane-change mode (12 bits; lc::kMaxLaneChangeMode of the protocol).
-inline constexpr int kMaxEgoLaneChangeMode = 4095;
-
-// Throws std::invalid_argument naming a lane-change mode outside [0, kMaxEgoLaneChangeMode].
-void validate_ego_lane_change_mode(int mode);
-
 // pid.lambda_max of an unbounded multiplier.
 inline constexpr double kUnboundedLambda = std::numeric_limits<double>::infinity();
 
@@ -103,39 +97,10 @@ struct PenaltyConfig {
 // Longest D delay, updates (the PID keeps that many smoothed Jc values).
 inline constexpr int kMaxDDelayUpdates = 100000;
 
-// The lane-change shield (not in the paper): a change is offered to the policy only when the target lane's
-// gaps and TTCs are above these limits. Applied to the lane-change mask when acting and in every target,
-// like lane_change_allowed, and kept with an exported policy so evaluation applies it too.
-struct ShieldSettings {
-  bool enabled = false;     // lane_change_shield: mask unsafe lane changes
-  double min_gap_m = 10.0;  // shield_min_gap_m: least front and rear bumper gap on the target lane, m
-  double min_ttc_s = 2.7;   // shield_min_ttc_s: least TTC to the target lane's front and rear vehicles, s
-
-  // Throws std::invalid_argument naming a limit that is negative or non-finite.
-  void validate() const;
-};
-
-// The longitudinal safety layer (not in the paper): the commanded acceleration is capped so that the ego's speed
-// stays under the speed from which braking at brake_mps2 matches its leader's speed min_gap_m behind it
-// (app/driving/longitudinal_shield.hpp). Applied to every action taken in training and evaluation, and kept with an
-// exported policy.
-struct LongitudinalShieldSettings {
-  bool enabled = false;      // longitudinal_shield: cap the acceleration when closing on the leader
-  double min_gap_m = 2.0;    // longitudinal_shield_gap_m: bumper gap left once the ego has matched the leader, m
-  double brake_mps2 = 0.5;   // longitudinal_shield_brake_mps2: the constant braking the bound plans with, m/s^2
-
-  // Throws std::invalid_argument naming a setting that is negative or non-finite.
-  void validate() const;
-};
-
-// Actuator lag factor that executes the command itself (lc::kNoLagAlpha of the environment).
-inline constexpr double kNoAccelLag = 1.0;
-
-// Throws std::invalid_argument naming an actuator lag factor outside (0, 1].
-void validate_accel_lag_alpha(double alpha);
-
+// The learner's settings: its networks, losses, optimiser, replay and multiplier. What a policy drives with besides
+// its actor (the shields, the ego's lane-change mode and lag) is not among them: driving_settings.hpp.
 struct PasacConfig {
-  Algorithm algorithm = Algorithm::kPasacPidLag;  // PASAC or PASAC-PIDLag
+  Algorithm algorithm = Algorithm::kPasacPidLag;  // which learner runs (one of the four algorithms)
   int state_dim = 10;                   // observation width (lc::kStateDim)
   double gamma = 0.99;                  // discount per env step
   double alpha = 0.2;                   // fixed entropy temperature
@@ -167,12 +132,6 @@ struct PasacConfig {
   PidConfig pid;                        // PID Lagrangian (PASAC-PIDLag; d, lambda_init, lambda_max also PASAC-Lag)
   LagConfig lag;                        // gradient-ascent multiplier (PASAC-Lag only)
   PenaltyConfig penalty;                // fixed multiplier (PASAC-Penalty only)
-  ShieldSettings lane_change_shield;    // lane-change shield (off: the paper)
-  int ego_lane_change_mode = 0;         // env.ego_lane_change_mode: the ego's SUMO lane-change mode sent with
-                                        // every reset, in [0, 4095]; kept with checkpoints and the exported policy
-  LongitudinalShieldSettings longitudinal_shield;  // longitudinal safety layer (off: the paper)
-  double accel_lag_alpha = kNoAccelLag;  // env.accel_lag_alpha: the ego's actuator lag sent with every reset, in
-                                         // (0, 1] (1: none, the paper); kept with checkpoints and the exported policy
   int jc_window_episodes = 10;          // Jc = mean cost of this many last finished episodes
   std::uint64_t seed = 1;               // seeds init, action noise and replay sampling
 

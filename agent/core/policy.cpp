@@ -90,17 +90,6 @@ void get_version5_fields(BinaryReader& r, LongitudinalShieldSettings& shield, do
   accel_lag_alpha = r.get<double>("accel_lag_alpha");
 }
 
-DrivingSettings DrivingSettings::of(const PasacConfig& config) {
-  return {config.lane_change_shield, config.ego_lane_change_mode, config.longitudinal_shield, config.accel_lag_alpha};
-}
-
-void DrivingSettings::validate() const {
-  lane_change_shield.validate();
-  validate_ego_lane_change_mode(ego_lane_change_mode);
-  longitudinal_shield.validate();
-  validate_accel_lag_alpha(accel_lag_alpha);
-}
-
 Policy::Policy(nn::Mlp<float> actor, ObsNormalizer normalizer, HeadConstants heads, DrivingSettings driving)
     : actor_(std::move(actor)), normalizer_(std::move(normalizer)), heads_(heads), driving_(driving) {
   if (normalizer_.size() + static_cast<std::size_t>(phase_input_width(heads_.phase_input)) !=

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "binary_io.hpp"
+#include "driving_settings.hpp"
 #include "hybrid_policy.hpp"
 #include "nn/mlp.hpp"
 #include "obs_normalizer.hpp"
@@ -32,11 +33,11 @@ struct ActorReading {
 // The fields that version 2 of policy and checkpoint files adds, in file order: the lane-change shield
 // (enabled u8, min_gap_m, min_ttc_s f64) and actor_sees_accel (u8).
 void put_version2_fields(BinaryWriter& w, const ShieldSettings& shield, bool actor_sees_accel);
-// Reads the fields put_version2_fields writes (no range checks: PasacConfig and Policy validate them).
+// Reads the fields put_version2_fields writes (no range checks: DrivingSettings::validate does them).
 void get_version2_fields(BinaryReader& r, ShieldSettings& shield, bool& actor_sees_accel);
 // The field that version 3 of policy and checkpoint files adds: the ego's SUMO lane-change mode (i32).
 void put_version3_fields(BinaryWriter& w, int ego_lane_change_mode);
-// Reads the field put_version3_fields writes (no range check: PasacConfig and Policy validate it).
+// Reads the field put_version3_fields writes (no range check: DrivingSettings::validate does it).
 void get_version3_fields(BinaryReader& r, int& ego_lane_change_mode);
 // The field that version 4 of policy files adds, also in checkpoints: the phase input (u32).
 void put_phase_input(BinaryWriter& w, PhaseInput phase);
@@ -46,21 +47,8 @@ PhaseInput get_phase_input(BinaryReader& r);
 // The fields that version 5 of policy and checkpoint files adds, in file order: the longitudinal shield (enabled u8,
 // min_gap_m, brake_mps2 f64) and the actuator lag (accel_lag_alpha f64).
 void put_version5_fields(BinaryWriter& w, const LongitudinalShieldSettings& shield, double accel_lag_alpha);
-// Reads the fields put_version5_fields writes (no range checks: PasacConfig and Policy validate them).
+// Reads the fields put_version5_fields writes (no range checks: DrivingSettings::validate does them).
 void get_version5_fields(BinaryReader& r, LongitudinalShieldSettings& shield, double& accel_lag_alpha);
-
-// How a policy drives besides its actor, all settings of its training: the caller applies them when acting.
-struct DrivingSettings {
-  ShieldSettings lane_change_shield;               // applied to lane_change_allowed
-  int ego_lane_change_mode = 0;                    // sent with every reset, in [0, 4095]
-  LongitudinalShieldSettings longitudinal_shield;  // applied to the commanded acceleration
-  double accel_lag_alpha = kNoAccelLag;            // sent with every reset, in (0, 1]
-
-  // The settings of a learner's config.
-  static DrivingSettings of(const PasacConfig& config);
-  // Throws std::invalid_argument naming a setting out of range.
-  void validate() const;
-};
 
 class Policy {
  public:

@@ -221,7 +221,7 @@ void run(const PasacConfig& config, int transitions, int warmup, const std::stri
                    {"state_low", low},
                    {"state_high", high},
                    {"warmup_updates", warmup},
-                   {"blas_core", lc::agent::blas_core_name()},
+                   {"blas_core", lc::platform::blas_core_name()},
                    {"before", before},
                    {"after", after},
                    {"arrays", w.finish()}};
@@ -231,13 +231,13 @@ void run(const PasacConfig& config, int transitions, int warmup, const std::stri
   if (!out) throw std::runtime_error("cannot write " + out_dir + "/manifest.json");
   std::printf("agent_step_dump: wrote %s (algorithm %s, batch %d, hidden %d, %d warm-up updates, blas_core=%s)\n",
               out_dir.c_str(), lc::agent::algorithm_name(config.algorithm).c_str(), config.batch_size,
-              config.actor_hidden.front(), warmup, lc::agent::blas_core_name().c_str());
+              config.actor_hidden.front(), warmup, lc::platform::blas_core_name().c_str());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  lc::agent::reexec_with_preferred_blas_core(argv, false);  // the kernels the agent program uses (LC_BLAS_CORE=keep: the machine's)
+  lc::platform::reexec_with_preferred_blas_core(argv, false);  // the kernels the agent program uses (LC_BLAS_CORE=keep: the machine's)
   CLI::App app{"Writes one PasacAgent::update() (weights, batch, noise, losses, gradients) for an independent check"};
   std::string out_dir, algorithm = "pasac_pidlag", pid_form = "positional";
   PasacConfig config;

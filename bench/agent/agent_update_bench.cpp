@@ -40,7 +40,7 @@ double cpu_seconds() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  lc::agent::reexec_with_preferred_blas_core(argv, true);  // the kernels `agent train` uses
+  lc::platform::reexec_with_preferred_blas_core(argv, true);  // the kernels `agent train` uses
   int updates = 300, batch = 256, hidden = 256, capacity = 1000000;
   bool fill_buffer = false;
   for (int i = 1; i < argc; ++i) {
@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu = cpu_seconds() - cpu0;
   std::printf("agent_updates_per_s=%.1f cpu_updates_per_s=%.1f updates=%d batch=%d hidden=%d loss_sum=%.3g blas_core=%s loops=%s\n",
-              updates / seconds, updates / cpu, updates, batch, hidden, sink, lc::agent::blas_core_name().c_str(),
+              updates / seconds, updates / cpu, updates, batch, hidden, sink, lc::platform::blas_core_name().c_str(),
               lc::agent::nn::kernels::instruction_set());
   return 0;
 }

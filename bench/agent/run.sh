@@ -42,7 +42,7 @@ export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
 field() { sed -n "s/.*$1=\([0-9.]*\).*/\1/p" <<<"$2"; }
 ratio() { awk -v a="$1" -v t="$2" 'BEGIN { printf "%.2f", a / t }'; }
 
-# Both programs run on the same OpenBLAS kernels: the agent's choice (agent/core/blas_kernel.hpp: AVX-512
+# Both programs run on the same OpenBLAS kernels: the agent's choice (agent/platform/blas_kernel.hpp: AVX-512
 # kernels where OpenBLAS would run AVX2 ones, unless LC_BLAS_CORE=keep), and PyTorch (Debian's, on the same
 # libopenblas) gets that OPENBLAS_CORETYPE too. One more pair at the end runs both on the kernels the
 # environment selects (LC_BLAS_CORE=keep), for information.

@@ -9,8 +9,7 @@ add_executable(agent_core_tests
   phase_input_test.cpp
   replay_buffer_test.cpp
   checkpoint_test.cpp
-  threading_test.cpp
-  critic_reading_test.cpp)
+  threading_test.cpp)
 target_link_libraries(agent_core_tests PRIVATE agent_core GTest::gtest_main Threads::Threads project_warnings)
 gtest_discover_tests(agent_core_tests TEST_PREFIX "agent.")
 
@@ -28,6 +27,11 @@ gtest_discover_tests(agent_constrained_learning_tests TEST_PREFIX "agent." PROPE
 add_executable(agent_lagrangian_config_tests lagrangian_config_test.cpp)
 target_link_libraries(agent_lagrangian_config_tests PRIVATE agent_app GTest::gtest_main project_warnings)
 gtest_discover_tests(agent_lagrangian_config_tests TEST_PREFIX "agent.")
+
+# The critics read on recorded states (`agent critics`, agent/probe/).
+add_executable(agent_critic_reading_tests critic_reading_test.cpp)
+target_link_libraries(agent_critic_reading_tests PRIVATE agent_probe GTest::gtest_main project_warnings)
+gtest_discover_tests(agent_critic_reading_tests TEST_PREFIX "agent.")
 
 # Counts heap allocations inside gradient steps (interposes malloc: its own executable).
 add_executable(agent_no_allocation_tests no_allocation_test.cpp)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "pasac_agent.hpp"
+#include "temp_dir.hpp"
 
 namespace lc::agent::test {
 
@@ -55,9 +56,9 @@ inline void feed(PasacAgent& agent, int n, Rng& rng) {
   }
 }
 
-// A fresh path under the system temp directory.
+// A path in this test process's temp folder (removed when the process exits).
 inline std::string temp_path(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("lc_agent_test_" + name)).string();
+  return (lc::test::process_temp_dir() / ("lc_agent_test_" + name)).string();
 }
 
 }  // namespace lc::agent::test

@@ -264,8 +264,9 @@ void rewrite_as_version(const std::string& path, const char (&magic)[9], std::ui
 
 TEST(Policy, KeepsTheLaneChangeShieldAndReadsVersion1Files) {
   PasacConfig config = tiny_agent_config(Algorithm::kPasac);
-  config.lane_change_shield = {true, 12.5, 3.0};
-  PasacAgent agent(config, test::state_low(), test::state_high());
+  DrivingSettings driving;
+  driving.lane_change_shield = {true, 12.5, 3.0};
+  PasacAgent agent(config, test::state_low(), test::state_high(), driving);
   const std::string path = temp_path("shielded.lcp");
   agent.export_policy(path);
   const Policy shielded = Policy::load(path);
@@ -280,17 +281,18 @@ TEST(Policy, KeepsTheLaneChangeShieldAndReadsVersion1Files) {
   // A checkpoint keeps the shield too.
   const std::string ck = temp_path("shielded.ckpt");
   agent.save_checkpoint(ck, false);
-  EXPECT_TRUE(PasacAgent::load_checkpoint(ck)->config().lane_change_shield.enabled);
-  EXPECT_EQ(PasacAgent::load_checkpoint(ck)->config().lane_change_shield.min_gap_m, 12.5);
+  EXPECT_TRUE(PasacAgent::load_checkpoint(ck)->driving().lane_change_shield.enabled);
+  EXPECT_EQ(PasacAgent::load_checkpoint(ck)->driving().lane_change_shield.min_gap_m, 12.5);
   std::filesystem::remove(path);
   std::filesystem::remove(ck);
 }
 
 TEST(Policy, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
   PasacConfig config = tiny_agent_config(Algorithm::kPasac);
-  config.ego_lane_change_mode = 512;
-  config.lane_change_shield = {true, 12.5, 3.0};
-  PasacAgent agent(config, test::state_low(), test::state_high());
+  DrivingSettings driving;
+  driving.ego_lane_change_mode = 512;
+  driving.lane_change_shield = {true, 12.5, 3.0};
+  PasacAgent agent(config, test::state_low(), test::state_high(), driving);
   EXPECT_EQ(agent.make_policy().ego_lane_change_mode(), 512);
   const std::string path = temp_path("mode512.lcp");
   agent.export_policy(path);
@@ -304,10 +306,11 @@ TEST(Policy, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
   EXPECT_EQ(old.shield().min_gap_m, 12.5);
   EXPECT_TRUE(old.actor().params() == loaded.actor().params());
   std::filesystem::remove(path);
-  // A mode outside [0, 4095] is refused, in a config and in a policy.
-  PasacConfig bad = config;
+  // A mode outside [0, 4095] is refused, in an agent's settings and in a policy.
+  DrivingSettings bad = driving;
   bad.ego_lane_change_mode = 4096;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
+  EXPECT_THROW(PasacAgent(config, test::state_low(), test::state_high(), bad), std::invalid_argument);
   DrivingSettings bad_mode;
   bad_mode.ego_lane_change_mode = -1;
   EXPECT_THROW(Policy(loaded.actor(), loaded.normalizer(), loaded.heads(), bad_mode), std::invalid_argument);
@@ -400,9 +403,10 @@ std::string without_version5_fields(const std::string& v8_payload, const PasacAg
 
 TEST(Policy, KeepsTheLongitudinalShieldAndTheLagAndReadsVersion4Files) {
   PasacConfig config = tiny_agent_config(Algorithm::kPasacPidLag);
-  config.longitudinal_shield = {true, 3.5, 0.75};
-  config.accel_lag_alpha = 0.25;
-  PasacAgent agent(config, test::state_low(), test::state_high());
+  DrivingSettings driving;
+  driving.longitudinal_shield = {true, 3.5, 0.75};
+  driving.accel_lag_alpha = 0.25;
+  PasacAgent agent(config, test::state_low(), test::state_high(), driving);
   const std::string path = temp_path("longitudinal.lcp");
   agent.export_policy(path);
   const Policy loaded = Policy::load(path);
@@ -414,7 +418,7 @@ TEST(Policy, KeepsTheLongitudinalShieldAndTheLagAndReadsVersion4Files) {
   const std::string ck = temp_path("longitudinal.ckpt"), ck4 = temp_path("longitudinal_v4.ckpt");
   agent.save_checkpoint(ck, false);
   const auto restored = PasacAgent::load_checkpoint(ck);
-  EXPECT_EQ(restored->config().accel_lag_alpha, 0.25);
+  EXPECT_EQ(restored->driving().accel_lag_alpha, 0.25);
   EXPECT_EQ(restored->make_policy().driving().longitudinal_shield.min_gap_m, 3.5);
   // Version-4 files (before these fields) load with the shield off and no lag, the same actor.
   rewrite_as_version(path, "LCPOLICY", 4, kVersion5Bytes);
@@ -424,13 +428,13 @@ TEST(Policy, KeepsTheLongitudinalShieldAndTheLagAndReadsVersion4Files) {
   EXPECT_TRUE(old.actor().params() == loaded.actor().params());
   write_container_atomic(ck4, "LCPASACK", 4, without_version5_fields(read_bytes(ck).substr(kContainerHeader), agent, false));
   const auto old_ck = PasacAgent::load_checkpoint(ck4);
-  EXPECT_FALSE(old_ck->config().longitudinal_shield.enabled);
-  EXPECT_EQ(old_ck->config().accel_lag_alpha, 1.0);
+  EXPECT_FALSE(old_ck->driving().longitudinal_shield.enabled);
+  EXPECT_EQ(old_ck->driving().accel_lag_alpha, 1.0);
   EXPECT_TRUE(old_ck->learner().actor.params() == restored->learner().actor.params());
   // Resuming with another lag or shield is refused, naming what differs.
-  PasacConfig other_lag = config;
+  DrivingSettings other_lag = driving;
   other_lag.accel_lag_alpha = 1.0;
-  PasacAgent unlagged(other_lag, test::state_low(), test::state_high());
+  PasacAgent unlagged(config, test::state_low(), test::state_high(), other_lag);
   try {
     unlagged.restore_checkpoint(ck);
     ADD_FAILURE() << "restored a lag-0.25 checkpoint into an agent without a lag";
@@ -438,17 +442,18 @@ TEST(Policy, KeepsTheLongitudinalShieldAndTheLagAndReadsVersion4Files) {
     EXPECT_NE(std::string(e.what()).find("accel_lag_alpha 0.250000 does not match this agent's 1.000000"),
               std::string::npos) << e.what();
   }
-  PasacConfig other_gap = config;
+  DrivingSettings other_gap = driving;
   other_gap.longitudinal_shield.min_gap_m = 2.0;
-  PasacAgent wider(other_gap, test::state_low(), test::state_high());
+  PasacAgent wider(config, test::state_low(), test::state_high(), other_gap);
   EXPECT_THROW(wider.restore_checkpoint(ck), CheckpointError);
-  PasacAgent same(config, test::state_low(), test::state_high());
+  PasacAgent same(config, test::state_low(), test::state_high(), driving);
   EXPECT_NO_THROW(same.restore_checkpoint(ck));
-  // Out-of-range settings are refused, in a config and in a policy.
-  PasacConfig bad = config;
+  // Out-of-range settings are refused, in an agent's settings and in a policy.
+  DrivingSettings bad = driving;
   bad.accel_lag_alpha = 0.0;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
-  bad = config;
+  EXPECT_THROW(PasacAgent(config, test::state_low(), test::state_high(), bad), std::invalid_argument);
+  bad = driving;
   bad.longitudinal_shield.min_gap_m = -1.0;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
   DrivingSettings lagless = loaded.driving();
@@ -605,17 +610,18 @@ TEST(Checkpoint, KeepsTheSmoothnessWeightAndReadsVersion6FilesWithoutIt) {
 
 TEST(Checkpoint, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
   PasacConfig config = tiny_agent_config(Algorithm::kPasacPidLag);
-  config.ego_lane_change_mode = 512;
-  PasacAgent agent(config, test::state_low(), test::state_high());
+  DrivingSettings driving;
+  driving.ego_lane_change_mode = 512;
+  PasacAgent agent(config, test::state_low(), test::state_high(), driving);
   const std::string ck = temp_path("mode512.ckpt");
   agent.save_checkpoint(ck, false);
   const auto loaded = PasacAgent::load_checkpoint(ck);
-  EXPECT_EQ(loaded->config().ego_lane_change_mode, 512);
+  EXPECT_EQ(loaded->driving().ego_lane_change_mode, 512);
   EXPECT_EQ(loaded->make_policy().ego_lane_change_mode(), 512);  // what `agent export` and `agent watch` use
   // Resuming with another mode is refused, naming both.
-  PasacConfig other = config;
+  DrivingSettings other = driving;
   other.ego_lane_change_mode = 0;
-  PasacAgent mode0(other, test::state_low(), test::state_high());
+  PasacAgent mode0(config, test::state_low(), test::state_high(), other);
   try {
     mode0.restore_checkpoint(ck);
     ADD_FAILURE() << "restored a mode-512 checkpoint into a mode-0 agent";
@@ -636,7 +642,7 @@ TEST(Checkpoint, KeepsTheEgoLaneChangeModeAndReadsVersion2FilesWithMode0) {
   const std::string v3 = without_version4_fields(with_0, mode0, false);
   write_container_atomic(ck0, "LCPASACK", 2, v3.substr(0, at) + v3.substr(at + 4));
   const auto old = PasacAgent::load_checkpoint(ck0);
-  EXPECT_EQ(old->config().ego_lane_change_mode, 0);
+  EXPECT_EQ(old->driving().ego_lane_change_mode, 0);
   EXPECT_TRUE(old->learner().actor.params() == loaded->learner().actor.params());
   std::filesystem::remove(ck);
   std::filesystem::remove(ck0);

@@ -9,14 +9,15 @@
 #include <limits>
 #include <string>
 
-#include "train_config.hpp"
+#include "run/train_config.hpp"
+#include "temp_dir.hpp"
 
 namespace lc::app {
 namespace {
 
-// Writes text to a file of this process in the temp folder; returns its path.
+// Writes text to a file in this process's temp folder (removed when the process exits); returns its path.
 std::string write_config(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("lc_lagrangian_" + std::to_string(::getpid()) + "_" + name);
+  const auto path = lc::test::process_temp_dir() / ("lc_lagrangian_" + name);
   std::ofstream(path) << text;
   return path.string();
 }

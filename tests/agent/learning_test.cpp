@@ -216,7 +216,8 @@ double command_jump_at_flips(double smoothness_weight, int env_steps) {
     tr.accel_mps2 = a.accel_mps2;
     tr.reward = -std::abs(a.accel_mps2 - (task.flag ? 4.0 : -4.0)) / 4.0;
     if (rng.uniform01() < 0.2) task.flag = !task.flag;
-    tr.next_state = task.state();
+    const auto next = task.state();  // named: the span must not outlive it
+    tr.next_state = next;
     agent.observe(tr);
     if (t >= config.learning_starts) agent.update();
   }

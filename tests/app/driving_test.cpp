@@ -215,8 +215,8 @@ TEST(ResetParams, TrainingUsesTheConfigAndEvaluationThePolicy) {
   c.env.jerk_weight = 0.05;
   c.eval.jerk_weight = 0.01;
   c.env.density_per_lane = false;
-  c.agent.ego_lane_change_mode = 512;
-  c.agent.accel_lag_alpha = 0.2;
+  c.env.ego_lane_change_mode = 512;
+  c.env.accel_lag_alpha = 0.2;
   const ResetParams t = training_reset_params(c, 1000007);
   EXPECT_EQ(t.seed, 1000007U);
   EXPECT_EQ(t.density_veh_per_km, 20.0);

@@ -68,7 +68,7 @@ agent::Policy policy_with(bool own_shield) {
 
 TEST(EvalLongitudinalShieldKey, EachValueGivesTheShieldItNames) {
   TrainConfig c = default_config("pasac_pidlag");
-  c.agent.longitudinal_shield.min_gap_m = 12.0;  // the config's shield
+  c.shield.longitudinal.min_gap_m = 12.0;  // the config's shield
   const agent::Policy shielded = policy_with(true), bare = policy_with(false);
   c.eval.longitudinal_shield = EvalLongitudinalShield::kPolicy;
   EXPECT_TRUE(eval_shields(c, shielded).longitudinal.enabled);

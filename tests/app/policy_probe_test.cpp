@@ -8,7 +8,7 @@
 
 #include "driving/longitudinal_shield.hpp"
 #include "policy_probe.hpp"
-#include "run_files.hpp"
+#include "run/run_files.hpp"
 #include "step_csv.hpp"
 #include "temp_config_file.hpp"
 
@@ -193,7 +193,7 @@ TEST(PolicyProbe, EpisodeReplayActsAsEvaluationDoes) {
 
 TEST(PolicyProbe, ShieldsAreThePolicysOwnOrTheEvaluationsForAPolicyWithout) {
   TrainConfig config = default_config("pasac_pidlag");
-  config.agent.longitudinal_shield.min_gap_m = 12.0;
+  config.shield.longitudinal.min_gap_m = 12.0;
   const auto bare = linear_policy();
   EXPECT_FALSE(eval_shields(config, bare).longitudinal.enabled);
   EXPECT_FALSE(eval_shields(config, bare).lane_change.enabled);

@@ -5,7 +5,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "run_files.hpp"
+#include "run/run_files.hpp"
+#include "temp_dir.hpp"
 
 namespace lc::app {
 namespace {
@@ -18,7 +19,7 @@ std::string read_all(const std::string& path) {
 }
 
 TEST(DropRowsAfter, KeepsRowsUpToTheStepAndDropsACutLastLine) {
-  const auto path = (std::filesystem::temp_directory_path() / "lc_drop_rows_test.csv").string();
+  const auto path = (lc::test::process_temp_dir() / "lc_drop_rows_test.csv").string();
   {
     std::ofstream out(path, std::ios::trunc);
     out << "episode,global_step,x\n0,100,a\n1,250,b\n2,300,c\n3,301,d\n4,4";  // the last line was cut short
@@ -34,7 +35,7 @@ TEST(DropRowsAfter, KeepsRowsUpToTheStepAndDropsACutLastLine) {
 }
 
 TEST(CsvTable, AppendsOnResumeAndRefusesAnotherHeader) {
-  const auto path = (std::filesystem::temp_directory_path() / "lc_csv_test.csv").string();
+  const auto path = (lc::test::process_temp_dir() / "lc_csv_test.csv").string();
   std::filesystem::remove(path);
   {
     CsvTable t(path, {"a", "b"});
@@ -51,7 +52,7 @@ TEST(CsvTable, AppendsOnResumeAndRefusesAnotherHeader) {
 }
 
 TEST(CsvTable, ExtendsTheHeaderOfAnOlderFileAndPadsItsRows) {
-  const auto path = (std::filesystem::temp_directory_path() / "lc_csv_extend_test.csv").string();
+  const auto path = (lc::test::process_temp_dir() / "lc_csv_extend_test.csv").string();
   {
     std::ofstream out(path, std::ios::trunc);
     out << "a,b\n1,2\n3,4\n";  // written before column c existed

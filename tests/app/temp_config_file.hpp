@@ -1,17 +1,17 @@
 // A config file in the temp folder, for the config tests.
 #pragma once
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include "temp_dir.hpp"
+
 namespace lc::app {
 
-// Writes text to <temp>/<pid>_<name> (one file per process: ctest -j runs a binary's tests side by side); returns the path.
+// Writes text to <this process's temp folder>/<name> (removed when the test process exits); returns the path.
 inline std::string write_temp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name);
+  const auto path = lc::test::process_temp_dir() / name;
   std::ofstream(path) << text;
   return path.string();
 }

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "run/train_config.hpp"
 #include "temp_config_file.hpp"
-#include "train_config.hpp"
 
 namespace lc::app {
 namespace {
@@ -19,7 +19,7 @@ TEST(TrainConfig, DefaultsAreThePapers) {
   EXPECT_EQ(c.train.total_steps, 400000);
   EXPECT_FALSE(training_reward_includes_collision(c));
   EXPECT_TRUE(training_reward_includes_collision(default_config("pasac")));
-  EXPECT_EQ(c.agent.ego_lane_change_mode, 0);
+  EXPECT_EQ(c.env.ego_lane_change_mode, 0);
 }
 
 TEST(TrainConfig, WrittenConfigReadsBackIdentically) {
@@ -49,21 +49,21 @@ TEST(TrainConfig, RecommendedConfigsChangeOnlyTheirNamedKeys) {
   for (const auto& [name, algorithm] : {std::pair{"recommended", "pasac_pidlag"}, std::pair{"pasac_recommended", "pasac"}}) {
     TrainConfig c = load_config(std::string(LC_CONFIGS_DIR) + "/" + name + ".toml", {});
     EXPECT_EQ(agent::algorithm_name(c.agent.algorithm), algorithm) << name;
-    EXPECT_TRUE(c.agent.longitudinal_shield.enabled) << name;
-    EXPECT_EQ(c.train.shield_replay, "proposed") << name;
-    EXPECT_EQ(c.train.shield_penalty, 1.0) << name;
-    EXPECT_EQ(c.agent.ego_lane_change_mode, 512) << name;
-    EXPECT_EQ(c.agent.accel_lag_alpha, 0.2) << name;
+    EXPECT_TRUE(c.shield.longitudinal.enabled) << name;
+    EXPECT_EQ(c.shield.longitudinal_replay, ShieldReplay::kProposed) << name;
+    EXPECT_EQ(c.shield.longitudinal_penalty, 1.0) << name;
+    EXPECT_EQ(c.env.ego_lane_change_mode, 512) << name;
+    EXPECT_EQ(c.env.accel_lag_alpha, 0.2) << name;
     EXPECT_EQ(c.env.jerk_weight, 0.05) << name;
     EXPECT_TRUE(training_reward_includes_collision(c)) << name;
     // With those keys back at their defaults, the rest is the paper's configuration.
-    c.agent.longitudinal_shield.enabled = false;
-    c.train.shield_replay = "executed";
-    c.train.shield_penalty = 0.0;
-    c.agent.ego_lane_change_mode = 0;
-    c.agent.accel_lag_alpha = 1.0;
+    c.shield.longitudinal.enabled = false;
+    c.shield.longitudinal_replay = ShieldReplay::kExecuted;
+    c.shield.longitudinal_penalty = 0.0;
+    c.env.ego_lane_change_mode = 0;
+    c.env.accel_lag_alpha = 1.0;
     c.env.jerk_weight = 0.005;
-    c.env.reward_collision = "auto";
+    c.env.reward_collision = RewardCollision::kAuto;
     EXPECT_EQ(to_toml(c), to_toml(default_config(algorithm))) << name;
   }
 }
@@ -91,20 +91,37 @@ TEST(TrainConfig, BadInputIsRefusedNamingTheKey) {
   expect_error("", {"gamma=1"}, "expected section.key=value");
   expect_error("", {"train.total_steps=ten"}, "train.total_steps: expected an integer");
   expect_error("", {"connection.reply_timeout_s=0"}, "connection.reply_timeout_s must be > 0");
+  expect_error("", {"connection.step_timeout_s=0"}, "connection.step_timeout_s must be > 0");
+  expect_error("", {"connection.reset_timeout_s=inf"}, "connection.reset_timeout_s must be > 0");
   expect_error("", {"connection.unreachable_limit_s=nan"}, "connection.unreachable_limit_s");
   expect_error("", {"connection.retry_initial_s=20"}, "connection.retry_initial_s must be > 0 and <= connection.retry_max_s");
   expect_error("", {"connection.timeout=3"}, "unknown key connection.timeout");
 }
 
+TEST(TrainConfig, StepsAndResetsWaitTheirOwnTimeoutWithinReplyTimeout) {
+  TrainConfig c = load_config("", {});
+  EXPECT_EQ(c.connection.step_wait_s(), 10.0);
+  EXPECT_EQ(c.connection.reset_wait_s(), 120.0);
+  c = load_config("", {"connection.reply_timeout_s=30"});  // an older config's one timeout bounds both
+  EXPECT_EQ(c.connection.step_wait_s(), 10.0);
+  EXPECT_EQ(c.connection.reset_wait_s(), 30.0);
+  c = load_config("", {"connection.reply_timeout_s=4", "connection.reset_timeout_s=200"});
+  EXPECT_EQ(c.connection.step_wait_s(), 4.0);
+  EXPECT_EQ(c.connection.reset_wait_s(), 4.0);
+  c = load_config("", {"connection.step_timeout_s=2.5", "connection.reset_timeout_s=90"});
+  EXPECT_EQ(c.connection.step_wait_s(), 2.5);
+  EXPECT_EQ(c.connection.reset_wait_s(), 90.0);
+}
+
 TEST(TrainConfig, EgoLaneChangeModeIsReadWrittenAndChecked) {
   TrainConfig c = default_config("pasac_pidlag");
   apply_overrides(c, {"env.ego_lane_change_mode=512"});
-  EXPECT_EQ(c.agent.ego_lane_change_mode, 512);
+  EXPECT_EQ(c.env.ego_lane_change_mode, 512);
   EXPECT_NE(to_toml(c).find("\nego_lane_change_mode = 512\n"), std::string::npos) << to_toml(c);
   const TrainConfig back = load_config(write_temp("lc_config_mode.toml", to_toml(c)), {});
-  EXPECT_EQ(back.agent.ego_lane_change_mode, 512);
+  EXPECT_EQ(back.env.ego_lane_change_mode, 512);
   EXPECT_EQ(load_config(write_temp("lc_config_mode.toml", "[env]\nego_lane_change_mode = 4095\n"), {})
-                .agent.ego_lane_change_mode, 4095);
+                .env.ego_lane_change_mode, 4095);
   expect_error("[env]\nego_lane_change_mode = 4096\n", {}, "env.ego_lane_change_mode: expected an integer in [0, 4095], got 4096");
   expect_error("[env]\nego_lane_change_mode = -1\n", {}, "env.ego_lane_change_mode: expected an integer in [0, 4095], got -1");
   expect_error("[env]\nego_lane_change_mode = 4294967808\n", {}, "got 4294967808");  // not wrapped to 512
@@ -113,7 +130,7 @@ TEST(TrainConfig, EgoLaneChangeModeIsReadWrittenAndChecked) {
   expect_error("", {"env.ego_lane_change_mode=nan"}, "env.ego_lane_change_mode");
   expect_error("[agent]\nego_lane_change_mode = 512\n", {}, "unknown key agent.ego_lane_change_mode");
   // A config built in code is checked too.
-  c.agent.ego_lane_change_mode = 5000;
+  c.env.ego_lane_change_mode = 5000;
   try {
     validate(c);
     ADD_FAILURE() << "mode 5000 accepted";

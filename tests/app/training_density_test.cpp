@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <set>
 
+#include "run/train_config.hpp"
 #include "temp_config_file.hpp"
-#include "train_config.hpp"
 #include "training_density.hpp"
 
 namespace lc::app {

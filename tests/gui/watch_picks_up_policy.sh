@@ -3,15 +3,10 @@
 # saves a policy; watch.sh (its own sumo-gui + bridge) loads it and drives episodes; the run is resumed in
 # the background and saves newer checkpoints and a newer policy, which the watcher loads between episodes.
 # The watcher leaves the run folder untouched. Usage: watch_picks_up_policy.sh BUILD_DIR
-set -euo pipefail
-build_dir="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep SUMO_HOME=/usr/share/sumo
-tmp="$(mktemp -d)"
+source "$(dirname "${BASH_SOURCE[0]}")/../pipeline/lib.sh"
 xvfb_pid="" watch_pid="" train_pid=""
-stop() { [ -z "$1" ] || { kill -TERM "$1" 2>/dev/null || true; wait "$1" 2>/dev/null || true; }; }
-cleanup() { stop "$train_pid"; stop "$watch_pid"; stop "$xvfb_pid"; rm -rf "$tmp"; }
-trap cleanup EXIT
+at_exit 'stop "$xvfb_pid"'
+at_exit 'stop "$train_pid"; stop "$watch_pid"'  # (the last added runs first)
 fail() {
   echo "FAIL: $*" >&2
   echo "--- watcher log:" >&2; tail -n 30 "$tmp/watch.log" >&2 || true
@@ -40,11 +35,9 @@ done
 [ -n "$xvfb_pid" ] || fail "could not start Xvfb (Debian package xvfb)"
 export DISPLAY=":$n"
 
-small=(--set agent.learning_starts=300 --set agent.batch_size=32 --set agent.buffer_capacity=5000
-       --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]"
-       --set train.log_every_steps=200 --set train.checkpoint_every_steps=500 --set env.time_limit_s=30)
 run="$tmp/runs/tiny"
-"$root/launch_scripts/train.sh" --runs-dir "$tmp/runs" --run-name tiny --total-steps 600 "${small[@]}" >"$tmp/train1.log" 2>&1 \
+"$root/launch_scripts/train.sh" --runs-dir "$tmp/runs" --run-name tiny --total-steps 600 "${tiny[@]}" \
+  --set train.checkpoint_every_steps=500 >"$tmp/train1.log" 2>&1 \
   || { tail -n 20 "$tmp/train1.log" >&2; fail "the first training run failed"; }
 [ -s "$run/policy.lcp" ] || fail "the training run left no policy.lcp"
 find "$run" -type f | sort >"$tmp/files_before"

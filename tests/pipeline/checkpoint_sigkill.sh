@@ -3,13 +3,9 @@
 # launch_scripts/train.sh): the half-written file never replaces checkpoints/latest.ckpt, the resume starts
 # from the last complete checkpoint with its whole replay buffer, and the run finishes its step budget.
 # Usage: checkpoint_sigkill.sh BUILD_DIR
-set -euo pipefail
-build_dir="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep
-tmp="$(mktemp -d)"
-trap 'pkill -KILL -f -- "--run-name ckkill" 2>/dev/null || true; [ -n "${KEEP_TMP:-}" ] || rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+train_pid=""
+at_exit 'stop "$train_pid"'  # a failed check leaves no training running
 run="$tmp/runs/ckkill"
 ckpt="$run/checkpoints/latest.ckpt"
 # Default-size networks (a ~3.5 MB checkpoint plus the buffer) and a checkpoint every 100 steps.
@@ -32,7 +28,7 @@ start_training() {
 kill_during_write() {
   local agent_pid="" deadline=$((SECONDS + 120))
   while [ -z "$agent_pid" ]; do
-    agent_pid="$(pgrep -f -- "bin/agent train.*ckkill" | head -1 || true)"
+    agent_pid="$(pgrep -P "$train_pid" -f -- "bin/agent train" | head -1 || true)"  # train.sh's own agent
     [ $SECONDS -lt $deadline ] || fail "agent train did not start (see $tmp/train_*.log)"
     kill -0 "$train_pid" 2>/dev/null || { cat "$tmp"/train_*.log >&2; fail "train.sh ended before the kill"; }
   done

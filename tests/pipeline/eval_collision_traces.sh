@@ -1,23 +1,11 @@
 #!/usr/bin/env bash
-# Evaluation traces of collisions, with real SUMO, bridges and the launch scripts: an untrained policy (a tiny
-# training run that never learns) runs into its leader within 6-16 s; with a time limit of 7.5 s some of its
-# episodes end in a collision and some do not. With eval.trace_episodes=1 the trace holds
-# episode 0 and every episode that ended in a collision (eval_episodes.csv), and nothing else; with
-# eval.trace_collisions=false it holds episode 0 alone.
-# Usage: eval_collision_traces.sh BUILD_DIR
-set -euo pipefail
-build_dir="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-
-"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name untrained --total-steps 200 \
-  --set agent.learning_starts=1000 --set agent.batch_size=32 --set agent.buffer_capacity=1000 \
-  --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]" --set env.time_limit_s=20
-policy="$tmp/runs/untrained/policy.lcp"
-[ -s "$policy" ] || fail "training left no policy"
+# Evaluation traces of collisions, with real SUMO, bridges and the launch scripts: the untrained tiny policy (the
+# fixture tiny_policy) runs into its leader within seconds; with a time limit of 7.5 s some of its episodes end in
+# a collision and some do not. With eval.trace_episodes=1 the trace holds episode 0 and every episode that ended
+# in a collision (eval_episodes.csv), and nothing else; with eval.trace_collisions=false it holds episode 0 alone.
+# Usage: eval_collision_traces.sh BUILD_DIR TINY_POLICY_RUN
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+policy="$(tiny_policy)/policy.lcp"
 
 # Episodes of one (controller, density) in a trace, as a sorted list.
 traced() { awk -F, 'NR > 1 && !seen[$1]++ { print $1 }' "$1" | sort -n | tr '\n' ' '; }

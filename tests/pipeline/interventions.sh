@@ -12,15 +12,7 @@
 #  5. env.cut_in_cost and env.collision_violates_limit with pid.cost_limit 30 at 40 veh/km (random actions collide):
 #     every collided episode costs at least 30, and no episode less than its TTC cost.
 # Usage: interventions.sh BUILD_DIR
-set -euo pipefail
-build_dir="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-small=(--set agent.batch_size=32 --set agent.buffer_capacity=5000 --set "agent.actor_hidden=[32, 32]"
-       --set "agent.critic_hidden=[32, 32]" --set train.log_every_steps=200 --set env.time_limit_s=30)
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 new_train='ttc_cost,shield_capped_steps,shield_cut_mean_mps2,lane_changes_refused,lane_changes_masked'
 new_episode='constraint_cost,shield_capped_steps,shield_cut_mean_mps2,lane_changes_refused,lane_changes_masked'
 new_eval='avg_cost,avg_constraint_cost,cost_limit,shield_capped_frac,shield_cut_mean_mps2,lane_changes_refused,lane_changes_masked'
@@ -38,7 +30,7 @@ check_columns() {
 }
 
 # 1. Both shields, mode 512, a kept gap that binds often; learning from step 300.
-"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name shielded --total-steps 800 "${small[@]}" \
+"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name shielded --total-steps 800 "${tiny[@]}" \
   --set agent.learning_starts=300 --set agent.lane_change_shield=true --set agent.longitudinal_shield=true \
   --set agent.longitudinal_shield_gap_m=199.9 --set env.ego_lane_change_mode=512 --set env.density_veh_per_km=5
 run="$tmp/runs/shielded"
@@ -106,10 +98,10 @@ awk -F, -v old="$old_rows" 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; nex
   || fail "old rows without nan, or no new rows with values"
 
 # 5. The cost that sees every crash: random actions at 40 veh/km collide.
-"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name crash --total-steps 1500 "${small[@]}" \
+"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name crash --total-steps 1500 "${tiny[@]}" \
   --set agent.learning_starts=2000 --set env.density_veh_per_km=40 --set env.cut_in_cost=true \
   --set env.collision_violates_limit=true --set pid.cost_limit=30
-grep -q '^cut_in_cost = true$' "$tmp/runs/crash/config.toml" || fail "config.toml does not hold env.cut_in_cost"
+[ "$(config_value "$tmp/runs/crash/config.toml" env cut_in_cost)" = true ] || fail "config.toml does not hold env.cut_in_cost"
 awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
   { if ($col["cost"] < $col["ttc_cost"]) bad = 1; if ($col["cost"] > $col["ttc_cost"]) ++raised }
   $col["collided"] == 1 { ++crashes; if ($col["cost"] < 30) bad = 1 }

@@ -9,20 +9,12 @@
 #  4. agent.longitudinal_shield_replay = "proposed" with agent.longitudinal_shield_penalty: the training return
 #     carries the penalty of the caps.
 # Usage: longitudinal_shield.sh BUILD_DIR
-set -euo pipefail
-build_dir="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-small=(--set agent.batch_size=32 --set agent.buffer_capacity=5000 --set "agent.actor_hidden=[32, 32]"
-       --set "agent.critic_hidden=[32, 32]" --set train.log_every_steps=200 --set env.time_limit_s=30)
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 # 1. Collision cost: random actions only (learning never starts) at 40 veh/km collide often.
-"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name crash --total-steps 1500 "${small[@]}" \
+"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name crash --total-steps 1500 "${tiny[@]}" \
   --set agent.learning_starts=2000 --set env.density_veh_per_km=40 --set env.collision_cost=50
-grep -q '^collision_cost = 50.0$' "$tmp/runs/crash/config.toml" || fail "config.toml does not hold env.collision_cost"
+[ "$(config_value "$tmp/runs/crash/config.toml" env collision_cost)" = 50.0 ] || fail "config.toml does not hold env.collision_cost"
 awk -F, '
   NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
   $col["collided"] == 1 { ++crashes; if ($col["cost"] < 50) bad = 1 }
@@ -30,7 +22,7 @@ awk -F, '
   || fail "no collision, or a collided episode without the collision cost, in episodes.csv"
 
 # 2. Shield and lag, kept with the policy.
-"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name shield --total-steps 800 "${small[@]}" \
+"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name shield --total-steps 800 "${tiny[@]}" \
   --set agent.learning_starts=300 --set agent.longitudinal_shield=true --set agent.longitudinal_shield_gap_m=150 \
   --set env.accel_lag_alpha=0.3 --set env.density_veh_per_km=30
 policy="$tmp/runs/shield/policy.lcp"
@@ -88,12 +80,12 @@ awk -F, '
 # 4. Learning from the caps: with the proposed acceleration in the replay and a penalty per m/s^2 of cut,
 # random actions (learning never starts) behind a 150 m kept gap are cut often: with r_collision in both, the
 # training return of an episode is its return minus the penalties, never more.
-"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name penalty --total-steps 800 "${small[@]}" \
+"$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" --run-name penalty --total-steps 800 "${tiny[@]}" \
   --set agent.learning_starts=2000 --set agent.longitudinal_shield=true --set agent.longitudinal_shield_gap_m=150 \
   --set agent.longitudinal_shield_replay=proposed --set agent.longitudinal_shield_penalty=1 \
   --set env.density_veh_per_km=30 --set env.reward_collision=include
-grep -q '^longitudinal_shield_replay = "proposed"$' "$tmp/runs/penalty/config.toml" \
-  || fail "config.toml does not hold agent.longitudinal_shield_replay"
+[ "$(config_value "$tmp/runs/penalty/config.toml" shield longitudinal_replay)" = '"proposed"' ] \
+  || fail "config.toml does not hold shield.longitudinal_replay"
 awk -F, '
   NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
   {

@@ -2,26 +2,17 @@
 # Smoke test of the whole pipeline with real processes: launch_scripts/train.sh (SUMO + traci_bridge +
 # agent train, a tiny budget), a resume, then launch_scripts/eval.sh (policy + SUMO's own driver), and the
 # files each must leave. Usage: pipeline_smoke.sh BUILD_DIR
-set -euo pipefail
-build_dir="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-small=(--set agent.learning_starts=300 --set agent.batch_size=32 --set agent.buffer_capacity=5000
-       --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]"
-       --set train.log_every_steps=200 --set train.checkpoint_every_steps=500 --set env.time_limit_s=30)
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-"$root/launch_scripts/train.sh" --runs-dir "$tmp/runs" --run-name smoke --total-steps 1000 --shield "${small[@]}" \
-  --set env.ego_lane_change_mode=512
+"$root/launch_scripts/train.sh" --runs-dir "$tmp/runs" --run-name smoke --total-steps 1000 --shield "${tiny[@]}" \
+  --set train.checkpoint_every_steps=500 --set env.ego_lane_change_mode=512
 run="$tmp/runs/smoke"
 for f in config.toml progress.csv episodes.csv train.log checkpoints/latest.ckpt checkpoints/step_000000500.ckpt policy.lcp; do
   [ -s "$run/$f" ] || fail "training left no $run/$f"
 done
-grep -q '^total_steps = 1000$' "$run/config.toml" || fail "config.toml does not hold the override total_steps = 1000"
-grep -q '^lane_change_shield = true$' "$run/config.toml" || fail "config.toml does not hold --shield"
-grep -q '^ego_lane_change_mode = 512$' "$run/config.toml" || fail "config.toml does not hold env.ego_lane_change_mode = 512"
+[ "$(config_value "$run/config.toml" train total_steps)" = 1000 ] || fail "config.toml does not hold --total-steps 1000"
+[ "$(config_value "$run/config.toml" shield lane_change)" = true ] || fail "config.toml does not hold --shield"
+[ "$(config_value "$run/config.toml" env ego_lane_change_mode)" = 512 ] || fail "config.toml does not hold env.ego_lane_change_mode"
 head -1 "$run/progress.csv" | grep -q 'charts/episodic_return.*losses/qf1_loss.*lagrangian/lambda' || fail "progress.csv header"
 [ "$(tail -n +2 "$run/progress.csv" | wc -l)" -eq 5 ] || fail "progress.csv should have 5 rows (every 200 of 1000 steps)"
 [ "$(tail -n +2 "$run/episodes.csv" | wc -l)" -ge 1 ] || fail "episodes.csv has no finished episode"

@@ -3,29 +3,18 @@
 # evaluation and the evaluation's keys, it repeats every traced action exactly (with an actuator lag, the actor blind
 # to a_ego and the evaluation's lane-change shield refusing changes); without those keys, or with another policy, it
 # does not; a sweep has one row per grid point with the rest of the state as traced; bad input is refused with a
-# message that names it.
-# Usage: policy_probe.sh BUILD_DIR
-set -euo pipefail
-build_dir="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep
+# message that names it. The policy is the untrained tiny one of the fixture tiny_policy (an actuator lag of 0.2, the
+# actor blind to a_ego); another policy is a committed one.
+# Usage: policy_probe.sh BUILD_DIR TINY_POLICY_RUN
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 agent="$build_dir/bin/agent"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+run="$(tiny_policy)"
+other_policy="$root/results/policies/pasac_pidlag.lcp"
 
-# Two untrained policies (learning never starts), seeds 1 and 2.
-for seed in 1 2; do
-  "$root/launch_scripts/train.sh" --bridges 1 --runs-dir "$tmp/runs" \
-    --run-name "s$seed" --seed "$seed" --total-steps 200 --set agent.learning_starts=1000 --set agent.batch_size=32 \
-    --set agent.buffer_capacity=1000 --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]" \
-    --set env.time_limit_s=20 --set env.accel_lag_alpha=0.2 --set agent.actor_sees_accel=false \
-    >"$tmp/train_$seed.log" 2>&1 || { cat "$tmp/train_$seed.log" >&2; fail "training failed"; }
-done
-# The evaluation gives them the lane-change shield. (They brake to a stop, so a longitudinal shield would never cut:
+# The evaluation gives it the lane-change shield. (It brakes to a stop, so a longitudinal shield would never cut:
 # tests/app/policy_probe_test.cpp covers that one.)
 shield=(--set eval.lane_change_shield=true)
-"$root/launch_scripts/eval.sh" --bridges 1 --no-sumo-driver --policy "p=$tmp/runs/s1/policy.lcp" --episodes 2 \
+"$root/launch_scripts/eval.sh" --bridges 1 --no-sumo-driver --policy "p=$run/policy.lcp" --episodes 2 \
   --densities 15 --out "$tmp/eval" --set eval.trace_episodes=2 --set env.time_limit_s=15 "${shield[@]}" >"$tmp/eval.log" 2>&1 \
   || { cat "$tmp/eval.log" >&2; fail "evaluation failed"; }
 trace="$tmp/eval/traces/p_d15.csv"
@@ -39,7 +28,7 @@ agreement() {
              same += ($col["lane_change"] == $col["traced_lane_change"]); ++n }
            END { printf "%d %.17g %d\n", n, m, same }' "$1"
 }
-"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 "${shield[@]}" --out "$tmp/own.csv"
+"$agent" probe --policy "$run/policy.lcp" --trace "$trace" --episode 1 "${shield[@]}" --out "$tmp/own.csv"
 read -r rows max_diff same <<<"$(agreement "$tmp/own.csv")"
 echo "own policy: $rows probed steps of $traced_rows traced rows, largest difference $max_diff, lane changes as traced $same"
 [ "$rows" -eq $((traced_rows - 1)) ] || fail "probed $rows steps, the episode has $traced_rows observations"
@@ -47,7 +36,7 @@ echo "own policy: $rows probed steps of $traced_rows traced rows, largest differ
 [ "$max_diff" = 0 ] || fail "the probe does not repeat the traced accelerations (largest difference $max_diff)"
 [ "$same" -eq "$rows" ] || fail "the probe repeats $same of $rows traced lane changes"
 # Without --out the table goes to standard output, the summary line to standard error.
-"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 "${shield[@]}" 2>/dev/null \
+"$agent" probe --policy "$run/policy.lcp" --trace "$trace" --episode 1 "${shield[@]}" 2>/dev/null \
   | cmp -s - "$tmp/own.csv" || fail "the table on standard output differs from the --out file"
 # The shield refused a lane change on some decision steps: the replay covers it.
 refusals=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
@@ -55,14 +44,14 @@ refusals=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
                     "$tmp/own.csv")
 echo "own policy: the shield refused the lane change on $refusals decision steps"
 [ "$refusals" -ge 1 ] || fail "the shield never acted: the replay does not cover it"
-"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --out "$tmp/unshielded.csv"
+"$agent" probe --policy "$run/policy.lcp" --trace "$trace" --episode 1 --out "$tmp/unshielded.csv"
 read -r rows max_diff same <<<"$(agreement "$tmp/unshielded.csv")"
 echo "own policy without the evaluation's shield keys: largest difference $max_diff, lane changes as traced $same"
 awk -v d="$max_diff" -v same="$same" -v rows="$rows" 'BEGIN { exit !(d > 0.01 || same < rows) }' \
   || fail "the probe repeats the shielded trace without the shields"
 
 # Every episode at once: each episode's rows but its last, in trace order, all repeated.
-"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --all-episodes "${shield[@]}" --out "$tmp/all.csv"
+"$agent" probe --policy "$run/policy.lcp" --trace "$trace" --all-episodes "${shield[@]}" --out "$tmp/all.csv"
 read -r rows max_diff same <<<"$(agreement "$tmp/all.csv")"
 all_traced=$(awk 'NR > 1' "$trace" | wc -l)
 echo "all episodes: $rows probed steps of $all_traced traced rows in 2 episodes, largest difference $max_diff"
@@ -71,13 +60,13 @@ echo "all episodes: $rows probed steps of $all_traced traced rows in 2 episodes,
 [ "$(awk -F, 'NR > 1 { print $1 }' "$tmp/all.csv" | uniq | tr '\n' ' ')" = "0 1 " ] \
   || fail "--all-episodes rows are not episode 0 then episode 1"
 
-"$agent" probe --policy "$tmp/runs/s2/policy.lcp" --trace "$trace" --episode 1 "${shield[@]}" --out "$tmp/other.csv"
+"$agent" probe --policy "$other_policy" --trace "$trace" --episode 1 "${shield[@]}" --out "$tmp/other.csv"
 read -r rows max_diff same <<<"$(agreement "$tmp/other.csv")"
 echo "other policy: largest difference $max_diff"
 awk -v d="$max_diff" 'BEGIN { exit !(d > 0.01) }' || fail "another policy repeats the trace (largest difference $max_diff)"
 
 # Sweeps of d_F0 and d_R1 at step 40 with a_ego set: one row per grid point, d_F0 outermost, the rest as traced.
-"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --step 40 --sweep d_F0=5:80:16 \
+"$agent" probe --policy "$run/policy.lcp" --trace "$trace" --episode 1 --step 40 --sweep d_F0=5:80:16 \
   --sweep d_R1=0:50:3 --state a_ego=0.25 --out "$tmp/sweep.csv"
 # The entries the sweep leaves alone, from the trace (v_F1 d_F1 v_R1 v_F0 v_R0 d_R0 v_ego) and from each probe row.
 kept=$(awk -F, 'NR > 1 && $1 == 1 && $3 == 40 { print $5","$6","$7","$9","$11","$12","$13 }' "$trace")
@@ -91,9 +80,9 @@ awk -F, -v kept="$kept" '
 
 # agent critics on the same state: one row per grid acceleration, in order; the checkpoint's actor gives the same
 # acceleration as its exported policy; the grid must lie within the acceleration range.
-"$agent" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace" --episode 1 --step 40 \
+"$agent" critics --checkpoint "$run/checkpoints/latest.ckpt" --trace "$trace" --episode 1 --step 40 \
   --state a_ego=0.25 --accel-grid -9.8:5:38 --out "$tmp/critics.csv"
-"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --state a_ego=0.25 \
+"$agent" probe --policy "$run/policy.lcp" --trace "$trace" --episode 1 --state a_ego=0.25 \
   --out "$tmp/replay_a025.csv" 2>/dev/null
 actor=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next } $col["step"] == 40 { print $col["accel_actor_mps2"] }' \
   "$tmp/replay_a025.csv")
@@ -109,9 +98,9 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
 # agent critics --decisions: one row per decision step of every episode (step a multiple of 10, a lane change
 # allowed), with the actor's acceleration and lane-change probability as its exported policy gives them, the
 # critics' soft-greedy probability in [0, 1], one lambda, and the count on standard error.
-"$agent" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace" --decisions --all-episodes \
+"$agent" critics --checkpoint "$run/checkpoints/latest.ckpt" --trace "$trace" --decisions --all-episodes \
   --out "$tmp/choices.csv" 2>"$tmp/choices.log"
-"$agent" probe --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --all-episodes --out "$tmp/replay_all.csv" 2>/dev/null
+"$agent" probe --policy "$run/policy.lcp" --trace "$trace" --all-episodes --out "$tmp/replay_all.csv" 2>/dev/null
 awk -F, 'FNR == 1 { for (i = 1; i <= NF; ++i) col[FILENAME, $i] = i; next }
          FILENAME == p { k = $col[p, "episode"] "," $col[p, "step"]
                          accel[k] = $col[p, "accel_actor_mps2"]; pc[k] = $col[p, "p_change"]; next }
@@ -135,22 +124,22 @@ refused_by() {  # WANT SUBCOMMAND ARGS...
   grep -q -- "$want" "$tmp/refused.log" || { cat "$tmp/refused.log" >&2; fail "the message for '$sub $*' does not say '$want'"; }
 }
 refused() { refused_by "$1" probe "${@:2}"; }
-refused "no rows of episode 7" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 7
-refused "unknown state entry 'gap'" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --step 3 --sweep gap=1:2:3
-refused "has steps 0 to" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --episode 1 --step 99999 --sweep d_F0=1:2:3
-refused "give it without --episode" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --all-episodes --episode 1
-refused "--sweep needs --step" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --sweep d_F0=1:2:3
-refused "only used with --sweep" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --step 3
-refused "not a finite number" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" --state v_ego=nan
-refused "$tmp/eval/eval.csv: no column" --policy "$tmp/runs/s1/policy.lcp" --trace "$tmp/eval/eval.csv"
-refused "longitudinal_shield_gap_m must be finite" --policy "$tmp/runs/s1/policy.lcp" --trace "$trace" \
+refused "no rows of episode 7" --policy "$run/policy.lcp" --trace "$trace" --episode 7
+refused "unknown state entry 'gap'" --policy "$run/policy.lcp" --trace "$trace" --step 3 --sweep gap=1:2:3
+refused "has steps 0 to" --policy "$run/policy.lcp" --trace "$trace" --episode 1 --step 99999 --sweep d_F0=1:2:3
+refused "give it without --episode" --policy "$run/policy.lcp" --trace "$trace" --all-episodes --episode 1
+refused "--sweep needs --step" --policy "$run/policy.lcp" --trace "$trace" --sweep d_F0=1:2:3
+refused "only used with --sweep" --policy "$run/policy.lcp" --trace "$trace" --step 3
+refused "not a finite number" --policy "$run/policy.lcp" --trace "$trace" --state v_ego=nan
+refused "$tmp/eval/eval.csv: no column" --policy "$run/policy.lcp" --trace "$tmp/eval/eval.csv"
+refused "shield.longitudinal_gap_m must be a finite number" --policy "$run/policy.lcp" --trace "$trace" \
   --set agent.longitudinal_shield_gap_m=-1
-refused_by "outside \\[" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace" --step 3 \
+refused_by "outside \\[" critics --checkpoint "$run/checkpoints/latest.ckpt" --trace "$trace" --step 3 \
   --accel-grid 0:6:4
 refused "wrong magic (expected .LCPOLICY." --policy "$trace" --trace "$trace"
-refused_by "give it without --step and --accel-grid" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" \
+refused_by "give it without --step and --accel-grid" critics --checkpoint "$run/checkpoints/latest.ckpt" \
   --trace "$trace" --decisions --step 3
-refused_by "only used with --decisions" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace" \
+refused_by "only used with --decisions" critics --checkpoint "$run/checkpoints/latest.ckpt" --trace "$trace" \
   --all-episodes
-refused_by "--step is needed" critics --checkpoint "$tmp/runs/s1/checkpoints/latest.ckpt" --trace "$trace"
+refused_by "--step is needed" critics --checkpoint "$run/checkpoints/latest.ckpt" --trace "$trace"
 echo "policy probe test passed"

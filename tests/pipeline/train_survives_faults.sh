@@ -4,23 +4,17 @@
 # finish its step budget on its own, log the interrupted episodes as such, and keep stepping the other
 # bridge meanwhile; an evaluation whose SUMO is killed must still report exactly the episodes asked for.
 # Usage: train_survives_faults.sh BUILD_DIR
-set -euo pipefail
-build_dir="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep
-tmp="$(mktemp -d)"
-trap 'pkill -KILL -f -- "--run-name faults" 2>/dev/null || true; [ -n "${KEEP_TMP:-}" ] || rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+train_pid="" eval_pid=""
+at_exit 'stop "$eval_pid"; stop "$train_pid"'  # a failed check leaves neither running
 run="$tmp/runs/faults"
 # The budget must outlast the second outage by a wide margin whatever the machine's speed: a reconnection
 # takes 1-3 s of wall time (the supervisor's restart, the bridge's start, then the agent's next attempt, at
 # most retry_max_s later), and one bridge left steps up to about 4,000 times a second on a fast machine:
 # up to 12,000 steps, against the 20,000 the budget leaves after the second kill.
 total=24000
-small=(--set connection.retry_initial_s=0.1 --set connection.retry_max_s=0.2
-       --set agent.learning_starts=300 --set agent.batch_size=32 --set agent.buffer_capacity=20000
-       --set "agent.actor_hidden=[32, 32]" --set "agent.critic_hidden=[32, 32]"
-       --set train.log_every_steps=100 --set train.checkpoint_every_steps=1000 --set env.time_limit_s=30)
+small=("${tiny[@]}" --set connection.retry_initial_s=0.1 --set connection.retry_max_s=0.2
+       --set agent.buffer_capacity=20000 --set train.log_every_steps=100 --set train.checkpoint_every_steps=1000)
 
 # The last step in progress.csv (0 before the first row).
 last_step() { tail -n +2 "$run/progress.csv" 2>/dev/null | tail -1 | cut -d, -f1 | grep -E '^[0-9]+$' || echo 0; }

@@ -10,11 +10,9 @@ import sys
 import tempfile
 import unittest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "plots"))
-sys.path.insert(0, os.path.join(ROOT, "sweep"))
-import ablation_table  # noqa: E402
-import collect  # noqa: E402
+from plots import ablation_table
+from sweep import collect
+
 
 EVAL_HEADER = "density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes\n"
 
@@ -101,7 +99,7 @@ class AblationTableTest(unittest.TestCase):
         lines[1] = ",".join(cells)
         with open(path, "w") as f:
             f.write("\n".join(lines) + "\n")
-        done = subprocess.run([sys.executable, os.path.join(ROOT, "plots", "ablation_table.py"), out,
+        done = subprocess.run([sys.executable, "-m", "plots.ablation_table", out,
                                "--reference", "rec"], capture_output=True, text=True)
         self.assertEqual(done.returncode, 2)
         self.assertIn(f"{path}:2: avg_jerk is 'inf', not finite", done.stderr)

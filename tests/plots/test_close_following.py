@@ -7,10 +7,7 @@ import sys
 import tempfile
 import unittest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-SCRIPT = os.path.join(HERE, "..", "..", "plots", "close_following.py")
-sys.path.insert(0, os.path.dirname(SCRIPT))
-import close_following  # noqa: E402
+from plots import close_following
 
 HEADER = ("episode,step,v_F1,d_F1,v_R1,d_R1,v_F0,d_F0,v_R0,d_R0,v_ego,a_ego,steps_to_decision,lane_change_allowed,"
           "accel_actor_mps2,accel_log_std,p_change,lane_change,accel_sent_mps2,traced_accel_mps2,traced_lane_change")
@@ -33,7 +30,7 @@ class CloseFollowingTest(unittest.TestCase):
         return path
 
     def run_script(self, *args):
-        return subprocess.run([sys.executable, SCRIPT, *args], capture_output=True, text=True)
+        return subprocess.run([sys.executable, "-m", "plots.close_following", *args], capture_output=True, text=True)
 
     def test_only_closing_states_5_to_25_m_count_and_each_column_follows_them(self):
         a = self.table("a.csv", [

@@ -8,18 +8,18 @@ import io
 import os
 import shutil
 import stat
-import sys
 import tempfile
 import unittest
 
+import readme_table  # configs/, on PYTHONPATH (tests/plots/CMakeLists.txt)
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "configs"))
-import readme_table  # noqa: E402
 
 AGENT = os.environ.get("LC_AGENT") or os.path.join(ROOT, "build", "bin", "agent")
 
 FAKE = '''#!/usr/bin/python3
 import sys
+
 algorithm = sys.argv[sys.argv.index("--algorithm") + 1] if "--algorithm" in sys.argv else "b"
 sys.stdout.write(open(sys.argv[0] + ".txt").read().replace("@ALG@", algorithm)
                  .replace("@N@", "2" if algorithm == "c" else "1"))

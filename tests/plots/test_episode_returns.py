@@ -2,12 +2,11 @@
 """plots/episode_returns.py on tiny eval_episodes.csv tables written here."""
 import os
 import shutil
-import sys
 import tempfile
 import unittest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "plots"))
-import episode_returns  # noqa: E402
+from plots import episode_returns
+
 
 HEADER = ("density,controller,episode,seed,steps,return,cost,collided,truncated,lane_changes,avg_speed_mps,"
           "avg_jerk_mps3\n")

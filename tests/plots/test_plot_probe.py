@@ -2,12 +2,11 @@
 """plots/plot_probe.py on tiny probe tables written here (the columns agent probe writes)."""
 import os
 import shutil
-import sys
 import tempfile
 import unittest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "plots"))
-import plot_probe  # noqa: E402
+from plots import plot_probe
+
 
 STATE = ["v_F1", "d_F1", "v_R1", "d_R1", "v_F0", "d_F0", "v_R0", "d_R0", "v_ego", "a_ego"]
 HEADER = (["episode", "step"] + STATE + ["steps_to_decision", "lane_change_allowed", "accel_actor_mps2", "accel_log_std",

@@ -6,13 +6,12 @@ import contextlib
 import io
 import os
 import shutil
-import sys
 import tempfile
 import unittest
 
+from plots import readme_results
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "plots"))
-import readme_results  # noqa: E402
 
 COLUMNS = ["controller", "density", "seeds", "episodes_total", "collisions_total"] + [
     f"{m}_{p}" for m in ("avg_reward", "avg_speed", "avg_jerk") for p in ("mean", "lo", "hi")]
@@ -39,7 +38,7 @@ class CommittedReadmeTest(unittest.TestCase):
         block = readme_results.split_block(readme)[1]
         expected = readme_results.table()
         self.assertEqual(block, expected, "README.md's results block is not what plots/readme_results.py prints "
-                         "from results/seeds/summary.csv; run /usr/bin/python3 plots/readme_results.py --write README.md")
+                         "from results/seeds/summary.csv; run /usr/bin/python3 -m plots.readme_results --write README.md")
         self.assertEqual(quiet(readme_results.main, ["--check", readme])[0], 0)
 
 

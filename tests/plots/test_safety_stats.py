@@ -6,16 +6,13 @@ import csv
 import io
 import os
 import shutil
-import sys
 import tempfile
 import unittest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "plots"))
-import safety_aims  # noqa: E402
-import safety_stats  # noqa: E402
-from safety_aims import HELD, NOT_HELD, UNMEASURABLE  # noqa: E402
-from study_tables import Study  # noqa: E402
+from plots import safety_aims, safety_stats
+from plots.safety_aims import HELD, NOT_HELD, UNMEASURABLE
+from plots.study_tables import Study
+
 
 COLUMNS = ["controller", "seed", "density", "episodes", "avg_reward", "collision_rate", "avg_accel", "avg_speed",
            "avg_jerk", "lane_changes", "avg_cost", "avg_constraint_cost", "cost_limit", "shield_capped_frac",

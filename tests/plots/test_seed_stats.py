@@ -2,14 +2,10 @@
 """plots/seed_stats.py: the IQM, the stratified bootstrap, the sign-flip test and Holm's correction on small cases
 whose answers are known."""
 import itertools
-import os
 import random
-import sys
 import unittest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "plots"))
-import seed_stats  # noqa: E402
+from plots import seed_stats
 
 
 class IqmTest(unittest.TestCase):

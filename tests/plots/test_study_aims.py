@@ -10,11 +10,9 @@ import sys
 import tempfile
 import unittest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "plots"))
-sys.path.insert(0, os.path.join(ROOT, "sweep"))
-import collect  # noqa: E402
-import study_aims  # noqa: E402
+from plots import study_aims
+from sweep import collect
+
 
 EVAL_HEADER = "density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes\n"
 PAPER = ("controller,density,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes,note\n"
@@ -111,7 +109,7 @@ class StudyAimsTest(unittest.TestCase):
         lines[1] = lines[1].replace(lines[1].split(",")[5], "nan", 1)
         with open(summary, "w") as f:
             f.write("\n".join(lines) + "\n")
-        done = subprocess.run([sys.executable, os.path.join(ROOT, "plots", "study_aims.py"), out,
+        done = subprocess.run([sys.executable, "-m", "plots.study_aims", out,
                                "--controller", "rec", "--pasac", "pasac"], capture_output=True, text=True)
         self.assertEqual(done.returncode, 2)
         self.assertIn(f"{summary}:2: avg_reward_mean is 'nan', not finite", done.stderr)

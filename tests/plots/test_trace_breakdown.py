@@ -4,13 +4,11 @@ braking on an empty road."""
 import contextlib
 import io
 import os
-import sys
 import tempfile
 import unittest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "plots"))
-import trace_breakdown  # noqa: E402
+from plots import trace_breakdown
+
 
 # The columns of an evaluation trace (agent eval's traces/<controller>_d<density>.csv).
 HEADER = ("episode,seed,step,sim_time_s,v_F1,d_F1,v_R1,d_R1,v_F0,d_F0,v_R0,d_R0,v_ego,a_ego,accel_commanded_mps2,"

@@ -4,14 +4,10 @@
 # second `run` resumes them from their checkpoints, never repeats a finished run, and `collect` builds
 # the tables.
 # Usage: sweep_local.sh BUILD_DIR
-set -euo pipefail
-build_dir="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+source "$(dirname "${BASH_SOURCE[0]}")/../pipeline/lib.sh"
 source "$root/tests/sweep/sweep_test_lib.sh"
-export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep SUMO_HOME="${SUMO_HOME:-/usr/share/sumo}"
-tmp="$(mktemp -d)"
 runner=""
-trap '[ -z "$runner" ] || kill -INT "$runner" 2>/dev/null || true; wait 2>/dev/null || true; [ -n "${KEEP_TMP:-}" ] || rm -rf "$tmp"' EXIT
+at_exit '[ -z "$runner" ] || kill -INT "$runner" 2>/dev/null || true; wait 2>/dev/null || true'
 out="$tmp/sweep"
 file="$tmp/tiny.toml"
 write_tiny_sweep "$file" "$out" tinylocal

@@ -4,21 +4,13 @@
 # resumes from its checkpoint; another is cancelled, and a second `run --slurm` submits that run alone,
 # which resumes too; finished runs are never run again; `collect` builds the tables.
 # Usage: sweep_slurm.sh BUILD_DIR   (as root; label slurm)
-set -euo pipefail
-build_dir="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-source "$root/launch_scripts/lib.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/../../launch_scripts/lib.sh"  # lc_free_port (its exit trap is replaced next)
+source "$(dirname "${BASH_SOURCE[0]}")/../pipeline/lib.sh"
 source "$root/tests/sweep/sweep_test_lib.sh"
-export LC_BUILD_DIR="$build_dir" LC_BLAS_CORE=keep SUMO_HOME="${SUMO_HOME:-/usr/share/sumo}"
-tmp="$(mktemp -d)"
 cluster=("$root/sweep/slurm/local_cluster.sh")
 state_dir="$tmp/slurm"
-cleanup() {
-  scancel -n lc-tinyslurm 2>/dev/null || true
-  "${cluster[@]}" stop --state-dir "$state_dir" >/dev/null 2>&1 || true
-  [ -n "${KEEP_TMP:-}" ] || rm -rf "$tmp"
-}
-trap cleanup EXIT
+stop_cluster() { scancel -n lc-tinyslurm 2>/dev/null || true; "${cluster[@]}" stop --state-dir "$state_dir" >/dev/null 2>&1; }
+at_exit stop_cluster
 ctld_port="$(lc_free_port)"
 slurmd_port="$(lc_free_port)"
 while [ "$slurmd_port" = "$ctld_port" ]; do slurmd_port="$(lc_free_port)"; done

@@ -1,8 +1,6 @@
-# Shared by the sweep tests (sourced): a tiny sweep file and checks on a sweep folder.
-# The tiny sweep: 2 configurations x 2 seeds, 2,000 steps each (a checkpoint every 500), 1 evaluation
-# episode of 20 s at 15 veh/km per run, plus SUMO's driver: 5 runs.
-
-fail() { echo "FAIL: $*" >&2; exit 1; }
+# Shared by the sweep tests (sourced after tests/pipeline/lib.sh, which gives fail): a tiny sweep file and checks
+# on a sweep folder. The tiny sweep: 2 configurations x 2 seeds, 2,000 steps each (a checkpoint every 500), 1
+# evaluation episode of 20 s at 15 veh/km per run, plus SUMO's driver: 5 runs.
 
 # write_tiny_sweep FILE OUT_DIR NAME: writes the sweep file.
 write_tiny_sweep() {

@@ -14,12 +14,14 @@ import sys
 import tempfile
 import unittest
 
+from plots import plot_episode
+from sweep import collect, episode_figures, plot_seed_curves
+from sweep.bootstrap import bootstrap_interval, mean_of
+from sweep.runs import METRICS, CollectError, read_runs
+from sweep.summary import PAPER_RESULTS, summary_columns
+from sweep.sweep_file import POLICY_MAGIC
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "sweep"))
-import collect  # noqa: E402
-import episode_figures  # noqa: E402
-import plot_seed_curves  # noqa: E402
-from episode_figures import plot_episode  # noqa: E402
 
 EVAL_HEADER = "density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes"
 EPISODES_HEADER = ("episode,global_step,bridge,seed,length,return,train_return,cost,collided,truncated,"
@@ -118,8 +120,8 @@ class BootstrapTest(unittest.TestCase):
                 [-40000.0, 3.0, 5.0, 4.0], [0.1, 0.1, 0.2]]
         data += [[rng.gauss(0, 1) for _ in range(rng.randrange(2, 12))] for _ in range(20)]
         for values in data:
-            lo, hi = collect.bootstrap_interval(values)
-            mean = collect.mean_of(values)
+            lo, hi = bootstrap_interval(values)
+            mean = mean_of(values)
             self.assertLessEqual(min(values), lo, values)
             self.assertLessEqual(lo, mean, values)
             self.assertLessEqual(mean, hi, values)
@@ -127,22 +129,22 @@ class BootstrapTest(unittest.TestCase):
             self.assertLess(lo, hi, values)
 
     def test_interval_narrows_with_more_seeds_of_the_same_spread(self):
-        few = collect.bootstrap_interval([0.0, 1.0] * 2)
-        many = collect.bootstrap_interval([0.0, 1.0] * 20)
+        few = bootstrap_interval([0.0, 1.0] * 2)
+        many = bootstrap_interval([0.0, 1.0] * 20)
         self.assertLess(many[1] - many[0], few[1] - few[0])
 
     def test_interval_collapses_for_one_seed_or_identical_seeds(self):
         for values in ([0.0504931], [0.1, 0.1, 0.1], [14.36] * 7, [-0.0, 0.0]):
-            lo, hi = collect.bootstrap_interval(values)
+            lo, hi = bootstrap_interval(values)
             self.assertEqual((lo, hi), (values[0], values[0]))
-            self.assertEqual(collect.mean_of(values), values[0])
+            self.assertEqual(mean_of(values), values[0])
 
     def test_same_seed_same_interval_other_seed_other_interval(self):
         rng = random.Random(4)
         values = [rng.gauss(0, 1) for _ in range(9)]
-        self.assertEqual(collect.bootstrap_interval(values, rng_seed=5), collect.bootstrap_interval(values, rng_seed=5))
-        self.assertNotEqual(collect.bootstrap_interval(values, rng_seed=5),
-                            collect.bootstrap_interval(values, rng_seed=6))
+        self.assertEqual(bootstrap_interval(values, rng_seed=5), bootstrap_interval(values, rng_seed=5))
+        self.assertNotEqual(bootstrap_interval(values, rng_seed=5),
+                            bootstrap_interval(values, rng_seed=6))
 
 
 class CollectTablesTest(TempDirTest):
@@ -169,7 +171,7 @@ class CollectTablesTest(TempDirTest):
         quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
         per_seed = read_dicts(os.path.join(self.tmp, "out", "eval.csv"))
         summary = read_dicts(os.path.join(self.tmp, "out", "summary.csv"))
-        self.assertEqual(list(summary[0].keys()), collect.summary_columns())
+        self.assertEqual(list(summary[0].keys()), summary_columns())
         self.assertEqual([(s["density"], s["controller"]) for s in summary],
                          [(str(d), c) for d in (10, 15, 18) for c in ("a_pasac", "b_pidlag", "sumo")])
         for s in summary:
@@ -178,7 +180,7 @@ class CollectTablesTest(TempDirTest):
             self.assertEqual(int(s["episodes_total"]), sum(int(r["episodes"]) for r in seeds))
             self.assertEqual(int(s["collisions_total"]),
                              sum(round(float(r["collision_rate"]) * int(r["episodes"])) for r in seeds))
-            for m in collect.METRICS:
+            for m in METRICS:
                 values = [float(r[m]) for r in seeds]
                 mean, lo, hi = (float(s[f"{m}_{p}"]) for p in ("mean", "lo", "hi"))
                 self.assertAlmostEqual(mean, sum(values) / len(values), places=8)
@@ -262,14 +264,14 @@ class CollectTablesTest(TempDirTest):
         self.assertIn("`x_s3`: not evaluated (state: failed: evaluation exited with 1: bridge lost)", md)
         with open(os.path.join(done, "state.json"), "w") as f:
             f.write("{")
-        with self.assertRaisesRegex(collect.CollectError, r"x_s1/state.json: cannot read JSON"):
+        with self.assertRaisesRegex(CollectError, r"x_s1/state.json: cannot read JSON"):
             quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
 
     def test_markdown_has_paper_rows_and_intervals(self):
         self.standard_sweep()
         quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
         md = read_text(os.path.join(self.tmp, "out", "summary.md"))
-        paper = read_dicts(collect.PAPER_RESULTS)
+        paper = read_dicts(PAPER_RESULTS)
         self.assertEqual({p["controller"] for p in paper}, {"paper_pasac_pidlag", "paper_pasac"})
         for density in ("10", "15", "18"):
             table = md[md.index(f"## {density} veh/km"):].split("\n\n")[1]
@@ -353,9 +355,9 @@ class WithoutMatplotlibTest(TempDirTest):
     def test_tables_without_matplotlib(self):
         self.standard_sweep()
         out = os.path.join(self.tmp, "out")
-        code = ("import sys; sys.modules['matplotlib'] = None; sys.path.insert(0, sys.argv[1]); import collect; "
-                "sys.exit(collect.main(sys.argv[2:]))")
-        done = subprocess.run([sys.executable, "-c", code, os.path.join(ROOT, "sweep"), self.sweep, "--out", out],
+        code = ("import sys; sys.modules['matplotlib'] = None; from sweep import collect; "
+                "sys.exit(collect.main(sys.argv[1:]))")
+        done = subprocess.run([sys.executable, "-c", code, self.sweep, "--out", out],
                               capture_output=True, text=True, timeout=120)
         self.assertEqual(done.returncode, 0, done.stderr)
         self.assertEqual(sorted(os.listdir(out)), ["eval.csv", "lagrangian.csv", "summary.csv", "summary.md"])
@@ -397,7 +399,7 @@ class CurvesTest(TempDirTest):
         self.assertGreater(share_of(c0), 0.002)  # a_pasac's lines
         self.assertGreater(share_of(c1), 0.002)  # b_pidlag's lines
         self.assertLess(share_of((1.0, 1.0, 1.0)), 0.97)
-        runs, _ = collect.read_runs(self.sweep)
+        runs, _ = read_runs(self.sweep)
         out = os.path.join(self.tmp, "subset.png")
         plotted, missing = plot_seed_curves.plot_runs(runs, out, ["b_pidlag"])
         self.assertEqual((plotted, missing), (["b_pidlag"], []))
@@ -446,7 +448,7 @@ class CurvesTest(TempDirTest):
             {label: (kw["legends"][label], plot_seed_curves.on_grid(seeds, "return")[0][-1])
              for label, seeds in groups.items()})
         self.addCleanup(setattr, plot_seed_curves, "plot_groups", original)
-        runs, _ = collect.read_runs(self.sweep)
+        runs, _ = read_runs(self.sweep)
         plot_seed_curves.plot_runs(runs, os.path.join(self.tmp, "c.png"))
         # a run without state.json (a_pasac_s10) counts as finished, one still evaluating as running
         self.assertEqual(seen, {"a_pasac": ("a_pasac (2 seeds; 1 more still running, not drawn)", 6000),
@@ -532,7 +534,6 @@ def write_trace(run_dir, label, density, episodes):
 
 class EpisodeFiguresTest(TempDirTest):
     def test_pick_kinds_and_the_lane_change_window(self):
-        import plot_episode
         run_dir = os.path.join(self.tmp, "r")
         # episode 0: no event; 1: lane change at 3 s then a collision at 8.1 s (5.1 s later: following);
         # 2: lane change at 6 s, collision at 8.1 s; 3: lane change, no collision.
@@ -548,7 +549,7 @@ class EpisodeFiguresTest(TempDirTest):
 
     def test_first_seed_training_density_first_and_only_collided_traces_read(self):
         self.standard_sweep()
-        runs = {r.run_id: r for r in collect.read_runs(self.sweep)[0]}
+        runs = {r.run_id: r for r in read_runs(self.sweep)[0]}
         s1, s10 = (os.path.join(self.sweep, "runs", f"a_pasac_s{k}") for k in (1, 10))
         write_trace(s10, "a_pasac", 10, {0: (50, 20, False), 7: (60, None, True)})
         write_trace(s1, "a_pasac", 10, {0: (50, 20, False)})
@@ -621,7 +622,7 @@ class PoliciesTest(TempDirTest):
         for name in sorted(os.listdir(os.path.join(self.sweep, "runs"))):
             train = os.path.join(self.sweep, "runs", name, "train")
             if os.path.isdir(train):
-                data[name] = collect.POLICY_MAGIC + name.encode() * 50
+                data[name] = POLICY_MAGIC + name.encode() * 50
                 with open(os.path.join(train, "policy.lcp"), "wb") as f:
                     f.write(data[name])
         return data
@@ -648,7 +649,7 @@ class PoliciesTest(TempDirTest):
                   train_shape=lambda s: 5.0 + s / 1000)
         data = self.write_policies()
         os.makedirs(os.path.join(self.sweep, "runs", "b_pilot_s3", "train"), exist_ok=True)
-        data["b_pilot_s3"] = collect.POLICY_MAGIC + b"pilot" * 40
+        data["b_pilot_s3"] = POLICY_MAGIC + b"pilot" * 40
         with open(os.path.join(self.sweep, "runs", "b_pilot_s3", "train", "policy.lcp"), "wb") as f:
             f.write(data["b_pilot_s3"])
         out, policies = os.path.join(self.tmp, "out"), os.path.join(self.tmp, "policies")
@@ -664,10 +665,10 @@ class PoliciesTest(TempDirTest):
             self.assertEqual(f.read(), data["b_pilot_s3"])
         self.assertNotIn("b_pilot_s3.lcp", os.listdir(policies))
         # Two runs reported as one controller's seed are refused by name.
-        with self.assertRaises(collect.CollectError) as e:
+        with self.assertRaises(CollectError) as e:
             quiet_collect(self.sweep, out, report_as={"a_pasac_s10": "b_pidlag"})
         self.assertIn("'a_pasac_s10' and 'b_pidlag_s10' are both reported as 'b_pidlag' seed 10", str(e.exception))
-        err = subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "collect.py"), self.sweep, "--out", out,
+        err = subprocess.run([sys.executable, "-m", "sweep.collect", self.sweep, "--out", out,
                               "--report-as", "b_pilot_s3"], capture_output=True, text=True)
         self.assertEqual(err.returncode, 2)
         self.assertIn("expected RUN_ID=CONTROLLER", err.stderr)
@@ -679,7 +680,7 @@ class PoliciesTest(TempDirTest):
         out, policies = os.path.join(self.tmp, "out"), os.path.join(self.tmp, "policies")
         os.makedirs(policies)
         with open(os.path.join(policies, "hand_made_s1.lcp"), "wb") as f:
-            f.write(collect.POLICY_MAGIC + b"not a run's")
+            f.write(POLICY_MAGIC + b"not a run's")
         quiet_collect(self.sweep, out, policies_dir=policies)
         episodes = os.path.join(out, "episodes")
         self.assertIn("b_pidlag_lane_change.png", os.listdir(episodes))
@@ -701,12 +702,12 @@ class PoliciesTest(TempDirTest):
         with open(bad, "wb") as f:
             f.write(b"LCCHECKP" + b"x" * 100)
         policies = os.path.join(self.tmp, "policies")
-        with self.assertRaises(collect.CollectError) as e:
+        with self.assertRaises(CollectError) as e:
             quiet_collect(self.sweep, os.path.join(self.tmp, "out"), policies_dir=policies)
         self.assertIn(bad, str(e.exception))
         self.assertIn("not an exported policy", str(e.exception))
         os.remove(bad)
-        with self.assertRaises(collect.CollectError) as e:
+        with self.assertRaises(CollectError) as e:
             quiet_collect(self.sweep, os.path.join(self.tmp, "out"), policies_dir=policies)
         self.assertIn("cannot read the run's policy", str(e.exception))
         self.assertFalse([n for n in os.listdir(policies) if n.endswith(".tmp")])

@@ -3,14 +3,14 @@ columns of newer evaluations (and their absence in older ones), lambda's table a
 evaluation-only runs (kind "eval")."""
 import json
 import os
-import sys
 import unittest
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_collect import EVAL_HEADER, TempDirTest, quiet_collect, read_dicts, read_text, write_run  # noqa: E402
+from test_collect import EVAL_HEADER, TempDirTest, quiet_collect, read_dicts, read_text, write_run  # beside this file
 
-import collect  # noqa: E402  (test_collect puts sweep/ on the path)
-import lagrangian  # noqa: E402
+from sweep import lagrangian, plot_lagrangian
+from sweep.bootstrap import bootstrap_interval
+from sweep.runs import OPTIONAL_COLUMNS, OUT_EVAL_COLUMNS
+from sweep.summary import summary_columns
 
 # A newer eval.csv: the safety columns in another order than collect's, and a column collect does not know.
 SAFETY_HEADER = EVAL_HEADER + (",avg_constraint_cost,avg_cost,cost_limit,shield_capped_frac,shield_cut_mean_mps2,"
@@ -42,7 +42,7 @@ class SafetyColumnsTest(TempDirTest):
         self.sweep_with_safety()
         quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
         rows = read_dicts(os.path.join(self.tmp, "out", "eval.csv"))
-        self.assertEqual(list(rows[0]), collect.OUT_EVAL_COLUMNS + collect.OPTIONAL_COLUMNS)
+        self.assertEqual(list(rows[0]), OUT_EVAL_COLUMNS + OPTIONAL_COLUMNS)
         by_key = {(r["controller"], r["seed"], r["density"]): r for r in rows}
         self.assertEqual(by_key[("pid", "2", "15")]["avg_constraint_cost"], "1.2")
         self.assertEqual(by_key[("pid", "2", "10")]["shield_capped_frac"], "nan")  # unchanged
@@ -54,15 +54,15 @@ class SafetyColumnsTest(TempDirTest):
         quiet_collect(self.sweep, os.path.join(self.tmp, "out"))
         summary = {(s["controller"], s["density"]): s for s in read_dicts(os.path.join(self.tmp, "out", "summary.csv"))}
         columns = list(next(iter(summary.values())))
-        self.assertEqual(columns, collect.summary_columns(collect.OPTIONAL_COLUMNS))
-        self.assertEqual(columns[:len(collect.summary_columns())], collect.summary_columns())  # the old ones first
+        self.assertEqual(columns, summary_columns(OPTIONAL_COLUMNS))
+        self.assertEqual(columns[:len(summary_columns())], summary_columns())  # the old ones first
         pid = summary[("pid", "15")]
         self.assertAlmostEqual(float(pid["avg_constraint_cost_mean"]), 1.0)
         self.assertTrue(0.8 <= float(pid["avg_constraint_cost_lo"]) < 1.0 < float(pid["avg_constraint_cost_hi"]) <= 1.2)
         self.assertEqual(pid["cost_limit"], "1.0")
         self.assertEqual((pid["lane_changes_refused_total"], pid["lane_changes_masked_total"]), ("6", "12"))
         # The base metrics' intervals are those of a sweep without the columns: the same draws of seeds.
-        lo, hi = collect.bootstrap_interval([0.05, 0.05, 0.05])
+        lo, hi = bootstrap_interval([0.05, 0.05, 0.05])
         self.assertEqual((float(pid["avg_reward_lo"]), float(pid["avg_reward_hi"])), (lo, hi))
         self.assertEqual(summary[("pid", "10")]["shield_capped_frac_mean"], "")  # seed 2 did not measure it
         self.assertEqual(summary[("pasac", "15")]["avg_constraint_cost_mean"], "")
@@ -81,7 +81,7 @@ class SafetyColumnsTest(TempDirTest):
             self.assertEqual(f.readline().strip(), "controller,seed,density,episodes,avg_reward,collision_rate,"
                                                    "avg_accel,avg_speed,avg_jerk,lane_changes")
         with open(os.path.join(self.tmp, "out", "summary.csv")) as f:
-            self.assertEqual(f.readline().strip(), ",".join(collect.summary_columns()))
+            self.assertEqual(f.readline().strip(), ",".join(summary_columns()))
         self.assertNotIn("Safety columns", read_text(os.path.join(self.tmp, "out", "summary.md")))
 
 
@@ -131,7 +131,6 @@ class LagrangianTest(TempDirTest):
         self.assertTrue(os.path.exists(os.path.join(out, "curves", "lagrangian.png")))
 
     def test_median_and_interquartile_band(self):
-        import plot_lagrangian
         seeds = [[(0, 1.0 * k, None), (10, 2.0 * k, None)] for k in (1, 2, 3, 4, 5)]
         grid, low, mid, high = plot_lagrangian.on_grid(seeds, 1)
         self.assertEqual((grid[0], grid[-1]), (0, 10))

@@ -11,13 +11,7 @@ import sys
 import tempfile
 import unittest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "sweep"))
-import local_runner  # noqa: E402
-import run_state  # noqa: E402
-import run_status  # noqa: E402
-import slurm_submit  # noqa: E402
-import sweep_file  # noqa: E402
+from sweep import local_runner, run_state, run_status, slurm_submit, sweep_file
 
 SHIELD_OFF = 'eval.longitudinal_shield="off"'
 
@@ -58,7 +52,7 @@ class EvalsTest(unittest.TestCase):
             self.assertIn(fragment, str(e.exception))
 
     def command(self, *args):
-        return subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), *args, self.path],
+        return subprocess.run([sys.executable, "-m", "sweep.sweep", *args, self.path],
                               capture_output=True, text=True)
 
 
@@ -140,7 +134,7 @@ class RunningTest(EvalsTest):
 
     def test_a_task_before_its_training_fails_naming_it(self):
         sweep = self.sweep(self.trained_entry(seeds=[1], extra="shield_off = true\n"))
-        done = subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), "task", self.path,
+        done = subprocess.run([sys.executable, "-m", "sweep.sweep", "task", self.path,
                                "rec_shield_off_s1"], capture_output=True, text=True)
         self.assertEqual(done.returncode, 1, done.stdout + done.stderr)
         state = run_state.read_state(sweep, sweep.run("rec_shield_off_s1"))
@@ -152,7 +146,7 @@ class RunningTest(EvalsTest):
         run_state.write_state(sweep, sweep.run("rec_s1"), "done", trained=True)
         os.makedirs(train)
         self.write(os.path.join(train, "config.toml"), "")
-        done = subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), "task", self.path,
+        done = subprocess.run([sys.executable, "-m", "sweep.sweep", "task", self.path,
                                "rec_shield_off_s1"], capture_output=True, text=True)
         self.assertIn(f"the policy file {train}/policy.lcp is missing",
                       run_state.read_state(sweep, sweep.run("rec_shield_off_s1"))["reason"])
@@ -192,6 +186,10 @@ class RunningTest(EvalsTest):
         scripts = out.getvalue().split("#!/bin/bash")[1:]
         self.assertEqual(len(scripts), 2)
         self.assertNotIn("--dependency", scripts[0])
+        # Each task runs the package with the repository root on PYTHONPATH, from wherever the node starts it.
+        root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        self.assertIn(f"export PYTHONPATH={root}\"${{PYTHONPATH:+:$PYTHONPATH}}\"", scripts[0])
+        self.assertIn(f"{sys.executable} -m sweep.sweep task {self.path} \"$run_id\" &", scripts[0])
         self.assertIn("#SBATCH --dependency=afterany:<the job array above>", scripts[1])
         runs_files = sorted(f for f in os.listdir(os.path.join(self.tmp, "out", "slurm")) if f.endswith(".runs"))
         with open(os.path.join(self.tmp, "out", "slurm", runs_files[-1])) as f:

@@ -12,11 +12,7 @@ import sys
 import tempfile
 import unittest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "sweep"))
-import config_check  # noqa: E402
-import run_state  # noqa: E402
-import sweep_file  # noqa: E402
+from sweep import config_check, run_state, run_status, sweep_file
 
 
 class SweepDirTest(unittest.TestCase):
@@ -73,7 +69,6 @@ class ReportAsTest(SweepDirTest):
         self.assertEqual([r.controller for r in sweep.runs], ["rec", "rec"])
 
     def test_status_and_list_name_the_controller_a_run_is_reported_as(self):
-        import run_status
         sweep = self.sweep(self.entry("rec", seeds=[2]) + self.entry("pilot", report_as="rec"))
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
@@ -81,7 +76,7 @@ class ReportAsTest(SweepDirTest):
         lines = out.getvalue().splitlines()
         self.assertTrue(lines[0].startswith("rec_s2 ") and "pending" in lines[0], lines)
         self.assertTrue(lines[1].startswith("pilot_s1 (as rec) ") and "pending" in lines[1], lines)
-        listed = subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), "list", sweep.path],
+        listed = subprocess.run([sys.executable, "-m", "sweep.sweep", "list", sweep.path],
                                 capture_output=True, text=True, check=True).stdout.splitlines()
         self.assertTrue(listed[1].endswith("(reported as rec)") and not listed[0].endswith(")"), listed)
 
@@ -94,7 +89,7 @@ class ReportAsTest(SweepDirTest):
                        "density,controller,episodes,avg_reward,collision_rate,avg_accel,avg_speed,avg_jerk,lane_changes\n"
                        f"15,{run.label},400,0.0{run.seed},0,0.1,15,0.3,100\n")
         out = os.path.join(self.tmp, "collected")
-        subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), "collect", sweep.path, "--out", out],
+        subprocess.run([sys.executable, "-m", "sweep.sweep", "collect", sweep.path, "--out", out],
                        capture_output=True, text=True, check=True)
         with open(os.path.join(out, "eval.csv")) as f:
             rows = [line.split(",")[:4] for line in f.read().splitlines()[1:]]
@@ -171,7 +166,7 @@ class ConfigDriftTest(SweepDirTest):
             run_state.check_definition(sweep, run)
         message = str(e.exception)
         self.assertIn("run 'rec_s1' was trained with another configuration", message)
-        self.assertIn("agent.longitudinal_shield_penalty: 1.0 now, 0.1 in the run", message)
+        self.assertIn("shield.longitudinal_penalty: 1.0 now, 0.1 in the run", message)
         self.assertNotIn("longitudinal_shield_replay", message)  # only the keys that differ
 
     def test_the_overrides_it_trained_with_keep_its_folder_and_rewrite_its_definition(self):
@@ -254,7 +249,7 @@ class ConfigDriftTest(SweepDirTest):
         done = self.check_command()
         self.assertEqual(done.returncode, 1)
         self.assertIn("rec_s1: REFUSED", done.stdout)
-        self.assertIn("agent.longitudinal_shield_penalty: 1.0 now, 0.1 in the run", done.stdout)
+        self.assertIn("shield.longitudinal_penalty: 1.0 now, 0.1 in the run", done.stdout)
         self.assertIn("2 runs, 1 refused", done.stdout)
 
     def test_checkpoints_lists_what_a_resume_elsewhere_needs(self):
@@ -286,7 +281,7 @@ class ConfigDriftTest(SweepDirTest):
         return self.command("check")
 
     def command(self, name):
-        return subprocess.run([sys.executable, os.path.join(ROOT, "sweep", "sweep.py"), name,
+        return subprocess.run([sys.executable, "-m", "sweep.sweep", name,
                                os.path.join(self.tmp, "s.toml")], capture_output=True, text=True)
 
 

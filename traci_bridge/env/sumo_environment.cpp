@@ -10,6 +10,7 @@
 #include <fstream>
 #include <unistd.h>
 
+#include "activity.hpp"
 #include "actuator.hpp"
 #include "episode_rules.hpp"
 #include "observation.hpp"
@@ -31,8 +32,12 @@ constexpr double kSublaneResolutionM = 0.8;        // --lateral-resolution in su
 // Runs one libtraci call; any failure becomes sumo_error and is recorded on the connection: a
 // TraCIException is SUMO answering with an error (the connection is probed before the next reset), any
 // other exception (tcpip socket errors, FatalTraCIError) a lost connection (reconnected on the next reset).
+// While it waits, the heartbeat shows the call with limit_s (< 0: the connection's call limit): past it
+// SUMO's supervisor takes SUMO as hung and kills it, which ends the call with a lost connection.
 template <class F>
-auto traci_call(TraciConnection& conn, const std::string& what, F&& f) -> decltype(f()) {
+auto traci_call(TraciConnection& conn, const std::string& what, F&& f, double limit_s = -1.0) -> decltype(f()) {
+  const auto waiting = BridgeActivity::instance().enter(BridgePhase::kSumoCall, what,
+                                                        limit_s < 0 ? conn.call_limit_s() : limit_s);
   try {
     return f();
   } catch (const EnvError&) {
@@ -67,6 +72,8 @@ TraciConnectionConfig connection_config(const SumoEnvConfig& c) {
   t.port = c.sumo_port;
   t.reconnect_timeout_s = c.reconnect_timeout_s;
   t.sumo_log_path = c.sumo_log_path;
+  t.call_limit_s = c.sumo_call_limit_s;
+  t.connect_limit_s = c.sumo_connect_limit_s;
   return t;
 }
 
@@ -172,12 +179,13 @@ StepResult SumoEnvironment::reset(const ResetParams& params) {
   // A lost or suspect connection (after any sumo_error) is checked, and reconnected if SUMO is gone.
   m.conn->ensure();
   TraciConnection& conn = *m.conn;
+  // The load and the first step after it (where SUMO reads the files) may take longer than other calls.
   traci_call(conn, "reset: loading " + m.config.sumocfg_path + " with " + route_path,
-             [&] { libtraci::Simulation::load(args); });
+             [&] { libtraci::Simulation::load(args); }, m.config.sumo_load_limit_s);
   // Vehicles departing at 0 enter the network during the first step. SUMO acknowledges a load before
   // reading the files, so a scenario or argument it rejects shows here (it prints why and quits).
   traci_call(conn, "reset: the first step after loading " + m.config.sumocfg_path + " with " + route_path + " failed",
-             [] { libtraci::Simulation::step(); });
+             [] { libtraci::Simulation::step(); }, m.config.sumo_load_limit_s);
   traci_call(conn, "reset: the ego was not inserted; setting it up", [&] {
     if (params.ego_driver == EgoDriver::kAgent) {
       libtraci::Vehicle::setSpeedMode(kEgoId, kAgentSpeedMode);

@@ -21,6 +21,11 @@ struct SumoEnvConfig {
   double missing_gap_m = 200.0;         // gap of an absent vehicle (or one beyond it), m
   int connect_retries = 30;             // connect(): further attempts (1 s apart) before giving up
   double reconnect_timeout_s = 60.0;    // a reset after SUMO's connection was lost waits this long for it, s
+  // How long SUMO may take before it counts as hung (published in the heartbeat, BridgeActivity; SUMO's
+  // supervisor kills and restarts a hung SUMO; 0: never hung):
+  double sumo_call_limit_s = 5.0;       // to answer a TraCI call (a step, a query, the version at connect), s
+  double sumo_load_limit_s = 30.0;      // to answer a load and the first step after it (it reads the files), s
+  double sumo_connect_limit_s = 20.0;   // to accept a (re)connection the bridge keeps trying while SUMO runs, s
   std::string sumo_log_path;            // SUMO's own log (read for its "Error:" lines, named in errors; "" unknown)
   LayoutConfig layout;                  // road geometry and episode start rules
   double road_end_margin_m = 10.0;      // episode truncated once the ego's front is this close to the end, m

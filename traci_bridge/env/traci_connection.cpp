@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "activity.hpp"
 #include "env_types.hpp"
 
 // libtraci keeps its connections in a static map under a label ("default" here); Simulation::close()
@@ -48,6 +49,8 @@ std::string TraciConnection::where() const { return config_.host + ":" + std::to
 void TraciConnection::drop() {
   if (libtraci::Simulation::isLoaded()) {
     try {
+      const auto waiting =
+          BridgeActivity::instance().enter(BridgePhase::kSumoCall, "closing the TraCI connection", config_.call_limit_s);
       libtraci::Simulation::close();
     } catch (const std::exception& e) {
       spdlog::debug("closing the old TraCI connection to {}: {}", where(), e.what());
@@ -61,6 +64,8 @@ void TraciConnection::drop() {
 bool TraciConnection::attempt() {
   drop();
   try {
+    const auto waiting = BridgeActivity::instance().enter(
+        BridgePhase::kSumoCall, "connecting: TraCI version query to SUMO at " + where(), config_.call_limit_s);
     sumo_version_ = libtraci::Simulation::init(config_.port, 0, config_.host).second;
     open_ = true;
     log_offset_ = file_size_or_zero(config_.sumo_log_path);
@@ -76,6 +81,8 @@ bool TraciConnection::attempt() {
 
 void TraciConnection::connect(int retries) {
   const int attempts = std::max(1, retries + 1);
+  const auto waiting = BridgeActivity::instance().enter(BridgePhase::kWaitingForSumo,
+                                                        "connecting to SUMO at " + where(), config_.connect_limit_s);
   for (int i = 1; i <= attempts; ++i) {
     if (attempt()) return;
     if (i < attempts && !stop_requested_) std::this_thread::sleep_for(std::chrono::seconds(1));
@@ -89,6 +96,8 @@ void TraciConnection::ensure() {
   if (open_ && !lost_ && !suspect_) return;
   if (open_ && !lost_) {
     try {
+      const auto waiting = BridgeActivity::instance().enter(
+          BridgePhase::kSumoCall, "reset: checking SUMO after its error (version query)", config_.call_limit_s);
       libtraci::Simulation::getVersion();
       suspect_ = false;
       return;
@@ -99,6 +108,8 @@ void TraciConnection::ensure() {
   const bool had_connection = open_ || !sumo_version_.empty();
   spdlog::warn("{} SUMO at {}: waiting up to {} s for it on port {}", had_connection ? "reconnecting to" : "connecting to",
                where(), seconds_text(config_.reconnect_timeout_s), config_.port);
+  const auto waiting = BridgeActivity::instance().enter(
+      BridgePhase::kWaitingForSumo, "reset: reconnecting to SUMO at " + where(), config_.connect_limit_s);
   const auto start = Clock::now();
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
                                     std::chrono::duration<double>(std::max(0.0, config_.reconnect_timeout_s)));

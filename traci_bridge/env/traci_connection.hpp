@@ -15,6 +15,8 @@ struct TraciConnectionConfig {
   double reconnect_timeout_s = 60.0; // how long a reconnect keeps trying before giving up, s
   double retry_interval_s = 0.25;    // pause between two connection attempts of a reconnect, s
   std::string sumo_log_path;         // SUMO's own log file, read for its "Error:" lines ("" = unknown)
+  double call_limit_s = 5.0;         // a TraCI call unanswered this long makes SUMO count as hung, s (0: never)
+  double connect_limit_s = 20.0;     // connection attempts failing this long make a running SUMO count as hung, s
 };
 
 // One libtraci connection (label "default"). After a failure it is either suspect (SUMO answered with
@@ -39,6 +41,8 @@ class TraciConnection {
   bool usable() const { return open_ && !lost_; }
   // SUMO's version string as reported on the latest connect.
   const std::string& sumo_version() const { return sumo_version_; }
+  // How long a TraCI call may wait for SUMO before SUMO counts as hung, s (0: no limit).
+  double call_limit_s() const { return config_.call_limit_s; }
   // "host:port" for messages.
   std::string where() const;
   // The last (up to 3) "Error:" lines SUMO wrote to its log since the latest connect, joined by " / ",

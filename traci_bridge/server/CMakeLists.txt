@@ -1,7 +1,7 @@
 # The bridge's socket server (library bridge_server) and the traci_bridge executable.
 find_package(CLI11 CONFIG REQUIRED)
 
-add_library(bridge_server STATIC request_handler.cpp bridge_server.cpp)
+add_library(bridge_server STATIC request_handler.cpp bridge_server.cpp heartbeat.cpp)
 target_include_directories(bridge_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bridge_server
   PUBLIC bridge_interface lc_common Boost::boost

@@ -1,6 +1,7 @@
 // traci_bridge: connects to a running SUMO over TraCI and serves the lane-change environment on a
 // TCP port (PROTOCOL.md). Reconnects to SUMO on the next reset after SUMO died. Stops cleanly on
-// SIGINT/SIGTERM, also while a reset waits for SUMO to come back.
+// SIGINT/SIGTERM, also while a reset waits for SUMO to come back. With --heartbeat-file it publishes
+// what it is doing twice a second, for the supervisors that restart a hung bridge or a hung SUMO.
 #include <CLI/CLI.hpp>
 #include <pthread.h>
 #include <spdlog/spdlog.h>
@@ -13,6 +14,7 @@
 
 #include "bridge_server.hpp"
 #include "env/sumo_environment.hpp"
+#include "heartbeat.hpp"
 
 #ifndef LC_SUMO_NET_DIR
 #define LC_SUMO_NET_DIR "sumo_net"
@@ -23,6 +25,7 @@ int main(int argc, char** argv) {
   lc::SumoEnvConfig env_config;
   env_config.sumocfg_path = std::string(LC_SUMO_NET_DIR) + "/lane_change.sumocfg";
   lc::BridgeServerOptions server_options;
+  lc::HeartbeatOptions heartbeat_options;
   std::string log_level = "info";
 
   CLI::App app{"traci_bridge: the lane-change RL environment over a running SUMO, served on a TCP port"};
@@ -62,6 +65,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 86400.0));
   app.add_option("--sumo-log", env_config.sumo_log_path,
                  "SUMO's own log file: its \"Error:\" lines go into sumo_error messages, and the file is named there");
+  app.add_option("--heartbeat-file", heartbeat_options.path,
+                 "rewrite this file every --heartbeat-interval-s with what the bridge is doing (the call SUMO has not "
+                 "answered yet, for how long, and its limit), for launch_scripts/supervise.sh (default: none)");
+  app.add_option("--heartbeat-interval-s", heartbeat_options.interval_s, "between two heartbeats, s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 60.0));
+  app.add_option("--sumo-call-limit-s", env_config.sumo_call_limit_s,
+                 "a TraCI call (a step, a query) SUMO has not answered within this long makes SUMO count as hung in "
+                 "the heartbeat (its supervisor then kills and restarts it), s (0: never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--sumo-load-limit-s", env_config.sumo_load_limit_s,
+                 "the same for a reset's load and the first step after it, where SUMO reads the scenario, s (0: never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--sumo-connect-limit-s", env_config.sumo_connect_limit_s,
+                 "a running SUMO that refuses the bridge's (re)connection this long counts as hung, s (0: never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
   app.add_option("--idle-timeout-s", server_options.idle_timeout_s,
                  "drop a client that sends nothing for this long, s (0: never)")
       ->capture_default_str()
@@ -90,6 +112,10 @@ int main(int argc, char** argv) {
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
+  // Started before connecting: a bridge waiting for SUMO is alive, and says so.
+  const lc::HeartbeatWriter heartbeat(heartbeat_options, lc::BridgeActivity::instance());
+  if (!heartbeat_options.path.empty())
+    spdlog::info("heartbeat every {} s to {}", heartbeat_options.interval_s, heartbeat_options.path);
   lc::SumoEnvironment env(env_config);
   std::atomic<lc::BridgeServer*> running_server{nullptr};
   std::thread([&env, &running_server] {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "activity.hpp"
 #include "json_codec.hpp"
 #include "step_reply_text.hpp"
 
@@ -45,6 +46,8 @@ Reply RequestHandler::dispatch(std::string_view payload) {
   if (!type_it->is_string())
     throw EnvError("bad_request", "request field 'type' must be a string (got " + type_it->dump() + ")");
   const std::string& type = type_it->get_ref<const std::string&>();
+  // The heartbeat shows the request while it is served (TraCI calls inside it show as their own phase).
+  const auto serving = BridgeActivity::instance().enter(BridgePhase::kRequest, type + " request");
 
   if (type == "hello") {
     const auto protocol = request.find("protocol");

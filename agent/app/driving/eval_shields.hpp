@@ -1,12 +1,12 @@
 // The shields a policy acts with: in evaluation, and in agent probe, which repeats evaluation's actions, its training
 // ones under the [eval] keys (eval.lane_change_shield gives a policy without one the default lane-change shield;
 // eval.longitudinal_shield "policy" keeps the policy's own longitudinal shield, "on" gives a policy without one the
-// config's, agent.longitudinal_shield_gap_m and _brake_mps2, "off" takes every policy's away); agent watch acts with
+// config's, shield.longitudinal_gap_m and _brake_mps2, "off" takes every policy's away); agent watch acts with
 // the training ones alone.
 #pragma once
 
 #include "policy.hpp"
-#include "train_config.hpp"
+#include "run/train_config.hpp"
 
 namespace lc::app {
 
@@ -33,7 +33,7 @@ inline PolicyShields eval_shields(const TrainConfig& config, const agent::Policy
       break;
     case EvalLongitudinalShield::kOn:
       if (!s.longitudinal.enabled) {
-        s.longitudinal = config.agent.longitudinal_shield;
+        s.longitudinal = config.shield.longitudinal;
         s.longitudinal.enabled = true;
       }
       break;

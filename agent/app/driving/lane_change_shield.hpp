@@ -4,9 +4,9 @@
 
 #include <array>
 
+#include "driving_settings.hpp"
 #include "env_types.hpp"
 #include "hybrid_policy.hpp"
-#include "pasac_config.hpp"
 
 namespace lc::app {
 

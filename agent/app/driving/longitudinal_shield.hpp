@@ -7,8 +7,8 @@
 #include <array>
 #include <cmath>
 
+#include "driving_settings.hpp"
 #include "env_types.hpp"
-#include "pasac_config.hpp"
 
 namespace lc::app {
 

@@ -28,7 +28,7 @@ ResetParams reset_params(const TrainConfig& config, std::uint64_t seed, double d
 }  // namespace
 
 ResetParams training_reset_params(const TrainConfig& config, std::uint64_t seed) {
-  const agent::DrivingSettings driving = agent::DrivingSettings::of(config.agent);
+  const agent::DrivingSettings driving = driving_settings(config);
   return reset_params(config, seed,
                       training_density_veh_per_km(config.env.density_veh_per_km, config.env.density_spread_veh_per_km, seed),
                       &driving, config.env.jerk_weight);

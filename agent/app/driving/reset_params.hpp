@@ -5,7 +5,7 @@
 
 #include "env_types.hpp"
 #include "policy.hpp"
-#include "train_config.hpp"
+#include "run/train_config.hpp"
 
 namespace lc::app {
 

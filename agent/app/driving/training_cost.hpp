@@ -9,7 +9,7 @@
 #include <limits>
 
 #include "env_types.hpp"
-#include "train_config.hpp"
+#include "run/train_config.hpp"
 
 namespace lc::app {
 

@@ -1,7 +1,8 @@
 // BridgeLink: one bridge as `agent train` and `agent eval` use it. After a failure (the bridge or its SUMO
 // died, a reply timed out) the link is down: it reconnects in the background with exponential backoff
 // (handshake, then the episode's reset), and it measures how long it has been down so that the caller
-// can give up past connection.unreachable_limit_s.
+// can give up past connection.unreachable_limit_s. A step (and the handshake) waits connection.step_timeout_s
+// for its reply, a reset connection.reset_timeout_s, both within connection.reply_timeout_s.
 #pragma once
 
 #include <chrono>

@@ -19,9 +19,11 @@
 
 extern "C" char* openblas_get_corename(void);  // from OpenBLAS
 
-namespace lc::agent {
+namespace lc::platform {
 
 namespace {
+
+namespace nn = agent::nn;
 
 std::string env_or(const char* name, const char* fallback) {
   const char* value = std::getenv(name);
@@ -226,4 +228,4 @@ void reexec_with_preferred_blas_core(char** argv, bool probe) {
                blas_core_name().c_str());
 }
 
-}  // namespace lc::agent
+}  // namespace lc::platform

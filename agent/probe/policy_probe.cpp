@@ -9,7 +9,7 @@
 
 #include "driving/decision_phase.hpp"
 #include "driving/driver.hpp"
-#include "run_files.hpp"
+#include "run/run_files.hpp"
 #include "step_csv.hpp"
 
 namespace lc::app {

@@ -8,9 +8,12 @@
 #include "nn/gemm.hpp"
 #include "rng.hpp"
 
-namespace lc::agent {
+namespace lc::platform {
 
 namespace {
+
+namespace nn = agent::nn;
+using agent::Rng;
 
 // Element (i, j) of op(X) for column-major X with leading dimension ld.
 inline double at(const std::vector<float>& x, int ld, bool trans, int i, int j) {
@@ -92,4 +95,4 @@ BlasCheckResult blas_self_check() {
   return r;
 }
 
-}  // namespace lc::agent
+}  // namespace lc::platform

@@ -12,7 +12,7 @@
 #include "pasac_agent.hpp"
 #include "policy_probe.hpp"
 #include "step_csv.hpp"
-#include "train_config.hpp"
+#include "run/train_config.hpp"
 
 namespace lc::app {
 

@@ -13,7 +13,7 @@
 
 #include <string>
 
-namespace lc::agent {
+namespace lc::platform {
 
 // Name of the kernel set OpenBLAS is running (e.g. "Haswell", "SkylakeX").
 std::string blas_core_name();
@@ -53,4 +53,4 @@ void record_run_blas_core(const std::string& run_dir);
 // Call first in main(), before any output.
 void reexec_with_preferred_blas_core(char** argv, bool probe);
 
-}  // namespace lc::agent
+}  // namespace lc::platform

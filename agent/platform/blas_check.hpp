@@ -5,7 +5,7 @@
 
 #include <string>
 
-namespace lc::agent {
+namespace lc::platform {
 
 // Outcome of blas_self_check().
 struct BlasCheckResult {
@@ -19,4 +19,4 @@ struct BlasCheckResult {
 // the fallback path).
 BlasCheckResult blas_self_check();
 
-}  // namespace lc::agent
+}  // namespace lc::platform

@@ -117,7 +117,7 @@ Field int_list(std::string section, std::string key, std::string doc, Get get) {
 const std::vector<Field>& fields() {
   static const std::vector<Field> all = [] {
     std::vector<Field> f;
-    f.push_back({"agent", "algorithm", "\"pasac_pidlag\" or \"pasac\" (the paper's), or the safe-RL baselines \"pasac_lag\" (lambda by gradient ascent, [lag]) and \"pasac_penalty\" (a fixed lambda, [penalty]); every one but pasac trains a cost critic and the actor on (L_r + lambda L_c) / (1 + lambda); it chooses the learner only: every other key keeps its own default",
+    f.push_back({"agent", "algorithm", "the learner: \"pasac_pidlag\" or \"pasac\" (the paper's), or the safe-RL baselines \"pasac_lag\" (lambda by gradient ascent, [lag]) and \"pasac_penalty\" (a fixed lambda, [penalty]); every one but pasac trains a cost critic and the actor on (L_r + lambda L_c) / (1 + lambda). It sets no other key's default; env.reward_collision = auto reads it (r_collision in PASAC's training reward only)",
                  [](TrainConfig& c, const toml::value& v) { c.agent.algorithm = agent::parse_algorithm(as_string(v)); },
                  [](const TrainConfig& c) { return quoted(agent::algorithm_name(c.agent.algorithm)); }});
     f.push_back(number("agent", "gamma", "discount factor per 0.1 s step (0.99)", [](TrainConfig& c) -> double& { return c.agent.gamma; }));
@@ -143,21 +143,6 @@ const std::vector<Field>& fields() {
                  [](const TrainConfig& c) { return quoted(agent::lane_change_head_loss_name(c.agent.lane_change_head_loss)); }});
     f.push_back(number("agent", "action_smoothness_weight", "w of the actor's temporal smoothness term w mean (a(s) - a(s'))^2 over the replay batch's non-terminal transitions, a = b + k tanh(mu) the deterministic acceleration command, so that the policy does not jump when its inputs do (a vehicle entering or leaving the 200 m range); per (m/s^2)^2, a finite number >= 0; training only; not the paper (0)", [](TrainConfig& c) -> double& { return c.agent.action_smoothness_weight; }));
     f.push_back(boolean("agent", "logprob_includes_scale", "log pi_c includes -log k, the density of a_c in m/s^2 (true)", [](TrainConfig& c) -> bool& { return c.agent.logprob_includes_scale; }));
-    f.push_back(boolean("agent", "lane_change_shield", "mask lane changes into unsafe gaps when acting and in every target, and keep the mask with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.agent.lane_change_shield.enabled; }));
-    f.push_back(number("agent", "shield_min_gap_m", "shield: least front and rear bumper gap on the target lane, m (10)", [](TrainConfig& c) -> double& { return c.agent.lane_change_shield.min_gap_m; }));
-    f.push_back(number("agent", "shield_min_ttc_s", "shield: least TTC to the target lane's front and rear vehicles, s (2.7)", [](TrainConfig& c) -> double& { return c.agent.lane_change_shield.min_ttc_s; }));
-    f.push_back(boolean("agent", "longitudinal_shield", "cap the acceleration so that the ego's speed stays under v_F0 + sqrt(2 brake (d_F0 - gap)), the speed from which braking at longitudinal_shield_brake_mps2 matches the leader's speed longitudinal_shield_gap_m behind it (after env.accel_lag_alpha's lag); in training and evaluation, kept with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.agent.longitudinal_shield.enabled; }));
-    f.push_back(number("agent", "longitudinal_shield_gap_m", "longitudinal shield: bumper gap to the leader once its speed is matched, m >= 0 (2)", [](TrainConfig& c) -> double& { return c.agent.longitudinal_shield.min_gap_m; }));
-    f.push_back(number("agent", "longitudinal_shield_brake_mps2", "longitudinal shield: the constant braking its speed bound plans with, m/s^2 > 0 (0.5)", [](TrainConfig& c) -> double& { return c.agent.longitudinal_shield.brake_mps2; }));
-    f.push_back({"agent", "longitudinal_shield_replay", "longitudinal shield, training: the acceleration the replay stores for a step the shield capped: \"executed\" (the capped command) or \"proposed\" (the policy's own, as if the shield were part of the environment, so the critics learn what proposing it leads to) (\"executed\")",
-                 [](TrainConfig& c, const toml::value& v) {
-                   const std::string s = as_string(v);
-                   if (s != "executed" && s != "proposed")
-                     throw std::invalid_argument("expected \"executed\" or \"proposed\", got \"" + s + "\"");
-                   c.train.shield_replay = s;
-                 },
-                 [](const TrainConfig& c) { return quoted(c.train.shield_replay); }});
-    f.push_back(number("agent", "longitudinal_shield_penalty", "longitudinal shield, training: the training reward loses this x (proposed - capped command) on a step the shield capped, per m/s^2, a finite number >= 0; needs longitudinal_shield_replay = \"proposed\" (0)", [](TrainConfig& c) -> double& { return c.train.shield_penalty; }));
     f.push_back(integer("agent", "jc_window_episodes", "Jc = mean cost of this many last finished episodes (10)", [](TrainConfig& c) -> int& { return c.agent.jc_window_episodes; }));
     f.push_back(number("pid", "kp", "proportional gain (2e-6)", [](TrainConfig& c) -> double& { return c.agent.pid.kp; }));
     f.push_back(number("pid", "ki", "integral gain (2e-7)", [](TrainConfig& c) -> double& { return c.agent.pid.ki; }));
@@ -180,6 +165,16 @@ const std::vector<Field>& fields() {
                  [](const TrainConfig& c) { return std::to_string(c.agent.pid.d_delay_updates); }});
     f.push_back(number("lag", "lambda_lr", "pasac_lag: Adam step size of lambda on the loss -lambda (Jc - pid.cost_limit), one step after every gradient step once an episode has finished, then lambda clamped to [0, pid.lambda_max]; lambda per update, a finite number > 0. Adam divides by the gradient's RMS, so lambda moves by about this much per update whatever the cost's scale: 1e-4 is about 0.1 per 1,000 updates, slow beside the Jc window (10 episodes of up to 2,000 steps) yet up to 40 over 400,000 updates (1e-4)", [](TrainConfig& c) -> double& { return c.agent.lag.lambda_lr; }));
     f.push_back(number("penalty", "lambda", "pasac_penalty: the fixed lambda of the actor loss (L_r + lambda L_c) / (1 + lambda), never updated, a finite number >= 0 (1)", [](TrainConfig& c) -> double& { return c.agent.penalty.lambda; }));
+    f.push_back(boolean("shield", "lane_change", "mask lane changes into unsafe gaps when acting, so in the stored transitions and every target, and keep the mask with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.shield.lane_change.enabled; }));
+    f.push_back(number("shield", "lane_change_min_gap_m", "lane-change shield: least front and rear bumper gap on the target lane, m (10)", [](TrainConfig& c) -> double& { return c.shield.lane_change.min_gap_m; }));
+    f.push_back(number("shield", "lane_change_min_ttc_s", "lane-change shield: least TTC to the target lane's front and rear vehicles, s (2.7)", [](TrainConfig& c) -> double& { return c.shield.lane_change.min_ttc_s; }));
+    f.push_back(boolean("shield", "longitudinal", "cap the acceleration so that the ego's speed stays under v_F0 + sqrt(2 brake (d_F0 - gap)), the speed from which braking at longitudinal_brake_mps2 matches the leader's speed longitudinal_gap_m behind it (after env.accel_lag_alpha's lag); in training and evaluation, kept with the exported policy; not the paper (false)", [](TrainConfig& c) -> bool& { return c.shield.longitudinal.enabled; }));
+    f.push_back(number("shield", "longitudinal_gap_m", "longitudinal shield: bumper gap to the leader once its speed is matched, m >= 0 (2)", [](TrainConfig& c) -> double& { return c.shield.longitudinal.min_gap_m; }));
+    f.push_back(number("shield", "longitudinal_brake_mps2", "longitudinal shield: the constant braking its speed bound plans with, m/s^2 > 0 (0.5)", [](TrainConfig& c) -> double& { return c.shield.longitudinal.brake_mps2; }));
+    f.push_back({"shield", "longitudinal_replay", "longitudinal shield, training: the acceleration the replay stores for a step the shield capped: \"executed\" (the capped command) or \"proposed\" (the policy's own, as if the shield were part of the environment, so the critics learn what proposing it leads to) (\"executed\")",
+                 [](TrainConfig& c, const toml::value& v) { c.shield.longitudinal_replay = parse_shield_replay(as_string(v)); },
+                 [](const TrainConfig& c) { return quoted(shield_replay_name(c.shield.longitudinal_replay)); }});
+    f.push_back(number("shield", "longitudinal_penalty", "longitudinal shield, training: the training reward loses this x (proposed - capped command) on a step the shield capped, per m/s^2, a finite number >= 0; needs longitudinal_replay = \"proposed\" (0)", [](TrainConfig& c) -> double& { return c.shield.longitudinal_penalty; }));
     f.push_back(number("env", "density_veh_per_km", "training traffic density, veh/km (15)", [](TrainConfig& c) -> double& { return c.env.density_veh_per_km; }));
     f.push_back(number("env", "density_spread_veh_per_km", "each training episode's density drawn uniformly from [density_veh_per_km - spread, density_veh_per_km + spread) with the episode's seed (the same on a resume), veh/km, a finite number >= 0 below density_veh_per_km; evaluation keeps eval.densities; 0 trains every episode at density_veh_per_km, the paper (0)", [](TrainConfig& c) -> double& { return c.env.density_spread_veh_per_km; }));
     f.push_back(boolean("env", "density_per_lane", "density counts vehicles per lane; false: both lanes together (true)", [](TrainConfig& c) -> bool& { return c.env.density_per_lane; }));
@@ -189,22 +184,17 @@ const std::vector<Field>& fields() {
                    const std::int64_t x = as_int(v);
                    if (x < 0 || x > agent::kMaxEgoLaneChangeMode)
                      throw std::invalid_argument("expected an integer in [0, 4095], got " + std::to_string(x));
-                   c.agent.ego_lane_change_mode = static_cast<int>(x);
+                   c.env.ego_lane_change_mode = static_cast<int>(x);
                  },
-                 [](const TrainConfig& c) { return std::to_string(c.agent.ego_lane_change_mode); }});
-    f.push_back(number("env", "accel_lag_alpha", "actuator lag of the agent's ego, a number in (0, 1], sent with every reset and kept with the exported policy, which is evaluated with it: the executed acceleration is a_{t-1} + alpha (a_cmd - a_{t-1}), a_{t-1} the previous step's executed one (0 after a reset); 1 executes the command itself, the paper (1)", [](TrainConfig& c) -> double& { return c.agent.accel_lag_alpha; }));
+                 [](const TrainConfig& c) { return std::to_string(c.env.ego_lane_change_mode); }});
+    f.push_back(number("env", "accel_lag_alpha", "actuator lag of the agent's ego, a number in (0, 1], sent with every reset and kept with the exported policy, which is evaluated with it: the executed acceleration is a_{t-1} + alpha (a_cmd - a_{t-1}), a_{t-1} the previous step's executed one (0 after a reset); 1 executes the command itself, the paper (1)", [](TrainConfig& c) -> double& { return c.env.accel_lag_alpha; }));
     f.push_back(number("env", "jerk_weight", "r_jerk = -jerk_weight |a_t - a_{t-1}|, per m/s^2, a finite number >= 0, of the training reward (evaluation reports eval.jerk_weight's) (0.005)", [](TrainConfig& c) -> double& { return c.env.jerk_weight; }));
     f.push_back(number("env", "collision_cost", "cost added on the step the ego collides, in the training transitions and in the episode cost the PID Lagrangian sees, a finite number >= 0; 0 leaves the TTC cost alone, the paper, where a contact step costs 0 (0)", [](TrainConfig& c) -> double& { return c.env.collision_cost; }));
     f.push_back(boolean("env", "collision_violates_limit", "the step the ego collides on costs at least pid.cost_limit (d, the allowed mean episode cost): max(TTC cost + collision_cost, d), so that no crash is cheaper for the cost critic than an episode driven within the limit; in the training cost and in evaluation's constraint_cost; not the paper (false)", [](TrainConfig& c) -> bool& { return c.env.collision_violates_limit; }));
     f.push_back(boolean("env", "cut_in_cost", "a step on which a lane change is executed costs at least 1 when, in the state the change was decided from, the target lane's leader or follower has 0 < TTC < the env's TTC threshold (2.7 s) or a gap <= 0, so a change that leads to a crash is costed the step it is made; in the training cost and in evaluation's constraint_cost; not the paper (false)", [](TrainConfig& c) -> bool& { return c.env.cut_in_cost; }));
-    f.push_back({"env", "reward_collision", "r_collision in the training reward: \"auto\" (PASAC yes, PASAC-PIDLag, -Lag and -Penalty no), \"include\", \"exclude\"",
-                 [](TrainConfig& c, const toml::value& v) {
-                   const std::string s = as_string(v);
-                   if (s != "auto" && s != "include" && s != "exclude")
-                     throw std::invalid_argument("expected \"auto\", \"include\" or \"exclude\", got \"" + s + "\"");
-                   c.env.reward_collision = s;
-                 },
-                 [](const TrainConfig& c) { return quoted(c.env.reward_collision); }});
+    f.push_back({"env", "reward_collision", "r_collision in the training reward: \"auto\" (PASAC yes, PASAC-PIDLag, -Lag and -Penalty no), \"include\", \"exclude\" (\"auto\")",
+                 [](TrainConfig& c, const toml::value& v) { c.env.reward_collision = parse_reward_collision(as_string(v)); },
+                 [](const TrainConfig& c) { return quoted(reward_collision_name(c.env.reward_collision)); }});
     f.push_back(integer("train", "total_steps", "environment steps to train for (400000)", [](TrainConfig& c) -> std::int64_t& { return c.train.total_steps; }));
     f.push_back(integer("train", "seed", "run seed: networks, noise, replay sampling and episode seeds (1)", [](TrainConfig& c) -> std::uint64_t& { return c.train.seed; }));
     f.push_back(number("train", "updates_per_step", "gradient steps per environment step after learning_starts (1)", [](TrainConfig& c) -> double& { return c.train.updates_per_step; }));
@@ -230,7 +220,7 @@ const std::vector<Field>& fields() {
     f.push_back(integer("eval", "seed_base", "evaluation episode j uses env seed seed_base + j (1000000000000)", [](TrainConfig& c) -> std::uint64_t& { return c.eval.seed_base; }));
     f.push_back(number("eval", "jerk_weight", "r_jerk weight of the reported reward, the same for every controller, per m/s^2, a finite number >= 0 (0.005, the paper's reward, whatever env.jerk_weight trained with)", [](TrainConfig& c) -> double& { return c.eval.jerk_weight; }));
     f.push_back(boolean("eval", "lane_change_shield", "also shield policies trained without it: lane changes only when the target lane's gaps are >= 10 m and its TTCs >= 2.7 s; a study, not the paper (false)", [](TrainConfig& c) -> bool& { return c.eval.lane_change_shield; }));
-    f.push_back({"eval", "longitudinal_shield", "the longitudinal shield each policy is evaluated with: \"policy\" (the one it was trained with, none if it had none), \"on\" (also give policies trained without it one, with agent.longitudinal_shield_gap_m and agent.longitudinal_shield_brake_mps2; a study, not the paper) or \"off\" (none, even for a policy trained with one: the learned actor alone); older configs' false reads as \"policy\", true as \"on\" (\"policy\")",
+    f.push_back({"eval", "longitudinal_shield", "the longitudinal shield each policy is evaluated with: \"policy\" (the one it was trained with, none if it had none), \"on\" (also give policies trained without it one, with shield.longitudinal_gap_m and shield.longitudinal_brake_mps2; a study, not the paper) or \"off\" (none, even for a policy trained with one: the learned actor alone); older configs' false reads as \"policy\", true as \"on\" (\"policy\")",
                  [](TrainConfig& c, const toml::value& v) {
                    c.eval.longitudinal_shield = v.is_boolean() ? (v.as_boolean() ? EvalLongitudinalShield::kOn : EvalLongitudinalShield::kPolicy)
                                                                : parse_eval_longitudinal_shield(as_string(v));
@@ -238,7 +228,9 @@ const std::vector<Field>& fields() {
                  [](const TrainConfig& c) { return quoted(eval_longitudinal_shield_name(c.eval.longitudinal_shield)); }});
     f.push_back(integer("eval", "trace_episodes", "per-step traces written for the first this many episodes (20)", [](TrainConfig& c) -> std::int64_t& { return c.eval.trace_episodes; }));
     f.push_back(boolean("eval", "trace_collisions", "also write the per-step trace of every episode that ends in a collision, whatever its number (true)", [](TrainConfig& c) -> bool& { return c.eval.trace_collisions; }));
-    f.push_back(number("connection", "reply_timeout_s", "a bridge that does not answer a request within this long is taken as failed, s (120)", [](TrainConfig& c) -> double& { return c.connection.reply_timeout_s; }));
+    f.push_back(number("connection", "reply_timeout_s", "a bridge that does not answer a request within this long is taken as failed: a bound on step_timeout_s and reset_timeout_s (older configs' only timeout, read as before), s (120)", [](TrainConfig& c) -> double& { return c.connection.reply_timeout_s; }));
+    f.push_back(number("connection", "step_timeout_s", "a bridge that does not answer a step (or hello, spec, close) within this long is taken as failed; a step takes milliseconds, and the launch scripts' supervisors restart a hung SUMO or bridge within about 6 s, s (10)", [](TrainConfig& c) -> double& { return c.connection.step_timeout_s; }));
+    f.push_back(number("connection", "reset_timeout_s", "the same for a reset, which may wait for a restarted SUMO (the bridge's --sumo-reconnect-timeout-s, 60 s) and load it, s (120)", [](TrainConfig& c) -> double& { return c.connection.reset_timeout_s; }));
     f.push_back(number("connection", "unreachable_limit_s", "a bridge that cannot serve for this long ends the run, with a checkpoint, s (300)", [](TrainConfig& c) -> double& { return c.connection.unreachable_limit_s; }));
     f.push_back(number("connection", "retry_initial_s", "first wait before reconnecting to a failed bridge, doubling after each failed attempt, s (0.5)", [](TrainConfig& c) -> double& { return c.connection.retry_initial_s; }));
     f.push_back(number("connection", "retry_max_s", "longest wait between reconnection attempts, s (10)", [](TrainConfig& c) -> double& { return c.connection.retry_max_s; }));
@@ -247,30 +239,75 @@ const std::vector<Field>& fields() {
   return all;
 }
 
+// Keys that moved to another table: old "section.key" -> new "section.key" (the new one a key of fields()).
+const std::vector<std::pair<std::string, std::string>>& aliases() {
+  static const std::vector<std::pair<std::string, std::string>> all = {
+      {"agent.lane_change_shield", "shield.lane_change"},
+      {"agent.shield_min_gap_m", "shield.lane_change_min_gap_m"},
+      {"agent.shield_min_ttc_s", "shield.lane_change_min_ttc_s"},
+      {"agent.longitudinal_shield", "shield.longitudinal"},
+      {"agent.longitudinal_shield_gap_m", "shield.longitudinal_gap_m"},
+      {"agent.longitudinal_shield_brake_mps2", "shield.longitudinal_brake_mps2"},
+      {"agent.longitudinal_shield_replay", "shield.longitudinal_replay"},
+      {"agent.longitudinal_shield_penalty", "shield.longitudinal_penalty"},
+  };
+  return all;
+}
+
+// The field of section.key under its name today, or null.
 const Field* find_field(const std::string& section, const std::string& key) {
   for (const auto& f : fields())
     if (f.section == section && f.key == key) return &f;
   return nullptr;
 }
 
-void read_field(TrainConfig& c, const Field& f, const toml::value& v, const std::string& where) {
+// A key as a file or an override names it: the field it sets, and how to name it in errors ("section.key", or
+// "old.key (now new.key)" for an old name).
+struct NamedField {
+  const Field* field = nullptr;  // null: an unknown key
+  std::string name;              // the key as written, with its new name if it is an old one
+};
+
+// The field section.key sets, under its name today or an old one.
+NamedField lookup(const std::string& section, const std::string& key) {
+  if (const Field* f = find_field(section, key)) return {f, section + "." + key};
+  const std::string written = section + "." + key;
+  for (const auto& [old_key, new_key] : aliases()) {
+    if (old_key != written) continue;
+    const auto dot = new_key.find('.');
+    return {find_field(new_key.substr(0, dot), new_key.substr(dot + 1)), written + " (now " + new_key + ")"};
+  }
+  return {nullptr, written};
+}
+
+// The error for a key no table has, saying where every key is listed.
+std::string unknown_key(const std::string& name) {
+  return "unknown key " + name + " (every key, its type and default: `agent print-config`, configs/README.md)";
+}
+
+void read_field(TrainConfig& c, const NamedField& f, const toml::value& v, const std::string& where) {
   try {
-    f.read(c, v);
+    f.field->read(c, v);
   } catch (const std::exception& e) {
-    throw std::invalid_argument(where + ": " + f.section + "." + f.key + ": " + e.what() + " (" + f.doc + ")");
+    throw std::invalid_argument(where + ": " + f.name + ": " + e.what() + " (" + f.field->doc + ")");
   }
 }
 
-// Reads every key of a parsed document into c; unknown tables or keys are errors.
+// Reads every key of a parsed document into c; unknown tables or keys, and a key given under both its names, are
+// errors.
 void read_document(TrainConfig& c, const toml::value& doc, const std::string& where) {
   if (!doc.is_table()) throw std::invalid_argument(where + ": not a TOML table");
-  // The algorithm first: it decides the defaults the rest overrides.
+  std::map<const Field*, std::string> seen;  // each field read, with the name it was read under
   for (const auto& [section, table] : doc.as_table()) {
     if (!table.is_table()) throw std::invalid_argument(where + ": top-level key '" + section + "' is not a [section]");
     for (const auto& [key, value] : table.as_table()) {
-      const Field* f = find_field(section, key);
-      if (!f) throw std::invalid_argument(where + ": unknown key " + section + "." + key + " (every key, its type and default: `agent print-config`, configs/README.md)");
-      read_field(c, *f, value, where);
+      const NamedField f = lookup(section, key);
+      if (!f.field) throw std::invalid_argument(where + ": " + unknown_key(f.name));
+      const auto [it, first] = seen.emplace(f.field, f.name);
+      if (!first)
+        throw std::invalid_argument(where + ": " + f.field->section + "." + f.field->key + " is given twice, as " +
+                                    it->second + " and as " + f.name + " (keep one)");
+      read_field(c, f, value, where);
     }
   }
 }
@@ -296,11 +333,43 @@ std::string eval_longitudinal_shield_name(EvalLongitudinalShield mode) {
   return "policy";
 }
 
+RewardCollision parse_reward_collision(const std::string& name) {
+  if (name == "auto") return RewardCollision::kAuto;
+  if (name == "include") return RewardCollision::kInclude;
+  if (name == "exclude") return RewardCollision::kExclude;
+  throw std::invalid_argument("unknown reward_collision '" + name + "' (expected auto, include or exclude)");
+}
+
+std::string reward_collision_name(RewardCollision mode) {
+  switch (mode) {
+    case RewardCollision::kAuto: return "auto";
+    case RewardCollision::kInclude: return "include";
+    case RewardCollision::kExclude: return "exclude";
+  }
+  return "unknown";
+}
+
+ShieldReplay parse_shield_replay(const std::string& name) {
+  if (name == "executed") return ShieldReplay::kExecuted;
+  if (name == "proposed") return ShieldReplay::kProposed;
+  throw std::invalid_argument("unknown longitudinal_replay '" + name + "' (expected executed or proposed)");
+}
+
+std::string shield_replay_name(ShieldReplay replay) {
+  switch (replay) {
+    case ShieldReplay::kExecuted: return "executed";
+    case ShieldReplay::kProposed: return "proposed";
+  }
+  return "unknown";
+}
+
 TrainConfig default_config(const std::string& algorithm) {
   TrainConfig c;
   c.agent.algorithm = agent::parse_algorithm(algorithm);
   return c;
 }
+
+const std::vector<std::pair<std::string, std::string>>& key_aliases() { return aliases(); }
 
 void apply_overrides(TrainConfig& config, const std::vector<std::string>& overrides) {
   for (const auto& item : overrides) {
@@ -310,8 +379,8 @@ void apply_overrides(TrainConfig& config, const std::vector<std::string>& overri
       throw std::invalid_argument("override '" + item + "': expected section.key=value");
     const std::string section = item.substr(0, dot);
     const std::string key = item.substr(dot + 1, eq - dot - 1);
-    const Field* f = find_field(section, key);
-    if (!f) throw std::invalid_argument("override '" + item + "': unknown key " + section + "." + key + " (every key, its type and default: `agent print-config`, configs/README.md)");
+    const NamedField f = lookup(section, key);
+    if (!f.field) throw std::invalid_argument("override '" + item + "': " + unknown_key(f.name));
     std::string literal = item.substr(eq + 1);
     // Bare words (pasac, positional) are taken as strings.
     std::istringstream text("v = " + literal);
@@ -322,7 +391,7 @@ void apply_overrides(TrainConfig& config, const std::vector<std::string>& overri
       std::istringstream quoted("v = \"" + literal + "\"");
       doc = toml::parse(quoted, "override");
     }
-    read_field(config, *f, doc.as_table().at("v"), "override '" + item + "'");
+    read_field(config, f, doc.as_table().at("v"), "override '" + item + "'");
   }
 }
 
@@ -338,11 +407,7 @@ TrainConfig load_config(const std::string& path, const std::vector<std::string>&
     } catch (const std::exception& e) {
       throw std::invalid_argument("config " + path + ": " + e.what());
     }
-    std::string algorithm = "pasac_pidlag";
-    if (doc.is_table() && doc.contains("agent") && doc.at("agent").is_table() && doc.at("agent").contains("algorithm"))
-      algorithm = as_string(doc.at("agent").at("algorithm"));
-    c = default_config(algorithm);
-    read_document(c, doc, "config " + path);
+    read_document(c, doc, "config " + path);  // over the defaults, which no key (agent.algorithm included) changes
   }
   apply_overrides(c, overrides);
   validate(c);
@@ -353,12 +418,27 @@ void validate(const TrainConfig& c) {
   auto require = [](bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("invalid config: " + what + " (fix the file or the --set override)");
   };
-  require(c.agent.ego_lane_change_mode >= 0 && c.agent.ego_lane_change_mode <= agent::kMaxEgoLaneChangeMode,
+  require(c.env.ego_lane_change_mode >= 0 && c.env.ego_lane_change_mode <= agent::kMaxEgoLaneChangeMode,
           "env.ego_lane_change_mode must be an integer in [0, 4095] (a SUMO lane-change mode), got " +
-              std::to_string(c.agent.ego_lane_change_mode));
-  require(std::isfinite(c.agent.accel_lag_alpha) && c.agent.accel_lag_alpha > 0 && c.agent.accel_lag_alpha <= 1,
-          "env.accel_lag_alpha must be a number in (0, 1] (1: no lag), got " + fmt_double(c.agent.accel_lag_alpha));
+              std::to_string(c.env.ego_lane_change_mode));
+  require(std::isfinite(c.env.accel_lag_alpha) && c.env.accel_lag_alpha > 0 && c.env.accel_lag_alpha <= 1,
+          "env.accel_lag_alpha must be a number in (0, 1] (1: no lag), got " + fmt_double(c.env.accel_lag_alpha));
   c.agent.validate();
+  const ShieldConfig& s = c.shield;
+  require(std::isfinite(s.lane_change.min_gap_m) && s.lane_change.min_gap_m >= 0,
+          "shield.lane_change_min_gap_m must be a finite number >= 0, got " + fmt_double(s.lane_change.min_gap_m));
+  require(std::isfinite(s.lane_change.min_ttc_s) && s.lane_change.min_ttc_s >= 0,
+          "shield.lane_change_min_ttc_s must be a finite number >= 0, got " + fmt_double(s.lane_change.min_ttc_s));
+  require(std::isfinite(s.longitudinal.min_gap_m) && s.longitudinal.min_gap_m >= 0,
+          "shield.longitudinal_gap_m must be a finite number >= 0, got " + fmt_double(s.longitudinal.min_gap_m));
+  require(std::isfinite(s.longitudinal.brake_mps2) && s.longitudinal.brake_mps2 > 0,
+          "shield.longitudinal_brake_mps2 must be a finite number > 0, got " + fmt_double(s.longitudinal.brake_mps2));
+  require(std::isfinite(s.longitudinal_penalty) && s.longitudinal_penalty >= 0,
+          "shield.longitudinal_penalty must be a finite number >= 0, got " + fmt_double(s.longitudinal_penalty));
+  require(s.longitudinal_penalty == 0 || s.longitudinal_replay == ShieldReplay::kProposed,
+          "shield.longitudinal_penalty > 0 needs shield.longitudinal_replay = \"proposed\" (the penalty is a function "
+          "of the proposed acceleration, which the replay must then store)");
+  driving_settings(c).validate();
   require(std::isfinite(c.env.density_veh_per_km) && c.env.density_veh_per_km > 0 && c.env.density_veh_per_km <= 150,
           "env.density_veh_per_km must be in (0, 150]");
   require(std::isfinite(c.env.density_spread_veh_per_km) && c.env.density_spread_veh_per_km >= 0 &&
@@ -374,11 +454,6 @@ void validate(const TrainConfig& c) {
           "eval.jerk_weight must be a finite number >= 0, got " + fmt_double(c.eval.jerk_weight));
   require(std::isfinite(c.env.jerk_weight) && c.env.jerk_weight >= 0,
           "env.jerk_weight must be a finite number >= 0, got " + fmt_double(c.env.jerk_weight));
-  require(std::isfinite(c.train.shield_penalty) && c.train.shield_penalty >= 0,
-          "agent.longitudinal_shield_penalty must be a finite number >= 0, got " + fmt_double(c.train.shield_penalty));
-  require(c.train.shield_penalty == 0 || c.train.shield_replay == "proposed",
-          "agent.longitudinal_shield_penalty > 0 needs agent.longitudinal_shield_replay = \"proposed\" (the penalty "
-          "is a function of the proposed acceleration, which the replay must then store)");
   require(c.train.total_steps > 0, "train.total_steps must be > 0");
   require(std::isfinite(c.train.updates_per_step) && c.train.updates_per_step >= 0 && c.train.updates_per_step <= 16,
           "train.updates_per_step must be in [0, 16]");
@@ -392,6 +467,8 @@ void validate(const TrainConfig& c) {
   require(c.eval.trace_episodes >= 0, "eval.trace_episodes must be >= 0");
   const auto& n = c.connection;
   require(std::isfinite(n.reply_timeout_s) && n.reply_timeout_s > 0, "connection.reply_timeout_s must be > 0");
+  require(std::isfinite(n.step_timeout_s) && n.step_timeout_s > 0, "connection.step_timeout_s must be > 0");
+  require(std::isfinite(n.reset_timeout_s) && n.reset_timeout_s > 0, "connection.reset_timeout_s must be > 0");
   require(std::isfinite(n.unreachable_limit_s) && n.unreachable_limit_s > 0, "connection.unreachable_limit_s must be > 0");
   require(std::isfinite(n.retry_initial_s) && n.retry_initial_s > 0 && n.retry_initial_s <= n.retry_max_s,
           "connection.retry_initial_s must be > 0 and <= connection.retry_max_s");
@@ -413,9 +490,16 @@ std::string to_toml(const TrainConfig& c) {
 }
 
 bool training_reward_includes_collision(const TrainConfig& c) {
-  if (c.env.reward_collision == "include") return true;
-  if (c.env.reward_collision == "exclude") return false;
+  switch (c.env.reward_collision) {
+    case RewardCollision::kInclude: return true;
+    case RewardCollision::kExclude: return false;
+    case RewardCollision::kAuto: break;
+  }
   return c.agent.algorithm == Algorithm::kPasac;
+}
+
+agent::DrivingSettings driving_settings(const TrainConfig& c) {
+  return {c.shield.lane_change, c.env.ego_lane_change_mode, c.shield.longitudinal, c.env.accel_lag_alpha};
 }
 
 }  // namespace lc::app

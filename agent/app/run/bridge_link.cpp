@@ -11,6 +11,19 @@ bool is_bridge_failure(const EnvError& e) {
   return e.code == "connection" || e.code == "sumo_error" || e.code == "bad_reply" || e.code == "busy";
 }
 
+namespace {
+
+// Gives the client the reply timeouts of the settings: steps and handshakes, resets (each named by the key
+// that sets it, for the timeout's message).
+void set_timeouts(EnvClient& client, const ConnectionSettings& s) {
+  client.set_reply_timeout_s(s.step_wait_s(), s.step_timeout_s < s.reply_timeout_s ? "connection.step_timeout_s"
+                                                                                   : "connection.reply_timeout_s");
+  client.set_reset_timeout_s(s.reset_wait_s(), s.reset_timeout_s < s.reply_timeout_s ? "connection.reset_timeout_s"
+                                                                                      : "connection.reply_timeout_s");
+}
+
+}  // namespace
+
 struct BridgeLink::Attempt {
   std::unique_ptr<EnvClient> client;  // connected, handshaken and reset (when error is empty)
   StepResult obs;                     // the reset's observation
@@ -32,7 +45,7 @@ BridgeLink& BridgeLink::operator=(BridgeLink&&) noexcept = default;
 
 EnvSpec BridgeLink::connect_now() {
   client_ = std::make_unique<EnvClient>();
-  client_->set_reply_timeout_s(settings_.reply_timeout_s);
+  set_timeouts(*client_, settings_);
   try {
     client_->connect(where_.host, where_.port);
   } catch (const EnvError& e) {
@@ -84,12 +97,12 @@ std::optional<StepResult> BridgeLink::poll_revive(const ResetParams& params) {
   if (Clock::now() < next_attempt_) return std::nullopt;
   const BridgeAddress where = where_;
   const std::string name = client_name_;
-  const double timeout_s = settings_.reply_timeout_s;
-  attempt_ = std::async(std::launch::async, [where, name, timeout_s, params] {
+  const ConnectionSettings settings = settings_;
+  attempt_ = std::async(std::launch::async, [where, name, settings, params] {
     auto a = std::make_shared<Attempt>();
     try {
       auto client = std::make_unique<EnvClient>();
-      client->set_reply_timeout_s(timeout_s);
+      set_timeouts(*client, settings);
       client->connect(where.host, where.port);
       client->hello(name);
       a->obs = client->reset(params);
