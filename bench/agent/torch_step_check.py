@@ -41,8 +41,7 @@ except ImportError as exc:
     sys.exit(SKIP)
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import torch_pasac_step as tps  # noqa: E402
+import torch_pasac_step as tps  # noqa: E402  (beside this script: the script's folder is first on the module path)
 
 DTYPE = torch.float64
 

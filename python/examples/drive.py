@@ -12,13 +12,15 @@ cem:      the cross-entropy method over a linear policy (accel = w_a . x + b_a, 
 A bridge must be running (launch_scripts/start_sumo.sh + launch_scripts/start_bridge.sh).
 """
 import argparse
-import os
 import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # the package beside examples/
-from lane_change_gym import BridgeError, SafeLaneChangeEnv  # noqa: E402
+try:
+    from lane_change_gym import BridgeError, SafeLaneChangeEnv
+except ImportError:
+    sys.exit("drive.py: lane_change_gym is not importable: run with PYTHONPATH=python from the repository root, "
+             "or install the package (pip install -e python)")
 
 
 class Scripted:

@@ -14,8 +14,6 @@ import time
 REPO_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # repository root
 PACKAGE_DIR = os.path.join(REPO_DIR, "python")  # where lane_change_gym lives
 SUMOCFG = os.path.join(REPO_DIR, "sumo_net", "lane_change.sumocfg")  # the scenario
-if PACKAGE_DIR not in sys.path:
-    sys.path.insert(0, PACKAGE_DIR)
 
 
 def build_dir_from_argv():

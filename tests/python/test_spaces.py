@@ -7,7 +7,7 @@ import numpy as np
 import bridge_processes
 from lane_change_gym import BridgeError, env_spec, messages, spaces
 
-assert bridge_processes.PACKAGE_DIR  # importing it put the package on sys.path
+assert bridge_processes.PACKAGE_DIR  # ctest puts the package on PYTHONPATH
 SPEC = {"state_names": ["a", "b", "c"], "state_low": [0, 0, -9.8], "state_high": [16.67, 200, 5.0],
         "accel_low": -9.8, "accel_high": 5.0, "lane_change_actions": 2, "reward_terms": ["r_x", "r_y"]}
 
