@@ -67,10 +67,11 @@ class Heartbeat : public FaultStack {
 };
 
 TEST_F(Heartbeat, NamesTheCallAStoppedSumoLeavesUnansweredAndTheBridgeGoesOnOnceSumoIsKilled) {
-  Beat idle = beat_when(beat_file(), [](const Beat& b) { return b.ok; }, 5.0);
+  // The bridge's first beats may still show its connection to SUMO (a call, under load for a while): wait for idle.
+  Beat idle = beat_when(beat_file(), [](const Beat& b) { return b.ok && b.phase == "idle"; }, 10.0);
   ASSERT_TRUE(idle.ok) << read_text(beat_file());
   EXPECT_EQ(idle.pid, bridge_->pid());
-  EXPECT_EQ(idle.phase, "idle");
+  EXPECT_EQ(idle.phase, "idle") << read_text(beat_file());
   EXPECT_EQ(idle.limit_ms, 0);
 
   EnvClient client;
